@@ -1,0 +1,47 @@
+"""Compile-time composition of physics terms: a role function dispatched on the term's type.
+
+Each option of a role (kernel, viscosity, wall model, ...) is a ``NamedTuple`` of numbers. A role
+is a plain Python stub (e.g. ``kernel_value``) made callable from jitted code by :func:`role`; the
+implementation is chosen from the *type* of the term argument when numba compiles the caller. So the
+assembled neighbour loop contains only the terms the case uses (a null term compiles to nothing),
+their numbers stay run-time arguments, and the loop caches with ``cache=True`` like any other
+module-level jitted function: one cached specialisation per combination of term types.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable
+from typing import Any
+
+from numba.extending import overload
+
+
+def role(stub: Callable[..., Any]) -> Callable[..., Any]:
+    """Make ``stub`` a role: jitted callers get the implementation registered for the term's type.
+
+    The first argument of a role is always the term. Register implementations with
+    ``@stub.implements(TermClass)``; the implementation has the stub's signature.
+    """
+    implementations: dict[type, Callable[..., Any]] = {}
+
+    def implements(term_class: type) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+        def register(function: Callable[..., Any]) -> Callable[..., Any]:
+            implementations[term_class] = function
+            return function
+
+        return register
+
+    def select(term, *args):
+        term_class = getattr(term, "instance_class", None)
+        if term_class not in implementations:
+            known = ", ".join(sorted(c.__name__ for c in implementations))
+            raise TypeError(f"{stub.__name__}: no implementation for {term}; known: {known}")
+        return implementations[term_class]
+
+    # numba matches the typing function's signature against the implementation's
+    select.__signature__ = inspect.signature(stub)
+    overload(stub, jit_options={"cache": True})(select)
+    stub.implements = implements
+    stub.implementations = implementations
+    return stub
