@@ -1,0 +1,289 @@
+"""The case file schema: every field a user can write, in SI units, with its meaning and limits.
+
+Unknown keys are rejected everywhere. Options of a role (flume shape, viscosity, density treatment,
+wall model, wavemaker) are discriminated unions on a ``kind`` key, so each option carries only its
+own parameters and later options fit in without touching the others.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class Section(BaseModel):
+    """A case-file table: unknown keys are errors, values are validated on assignment too."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+
+
+class CaseInfo(Section):
+    name: str = Field(min_length=1, description="Short identifier of the case, used in outputs.")
+    description: str = Field("", description="Free text: what the case models and its source.")
+
+
+class Fluid(Section):
+    density: PositiveFloat = Field(1000.0, description="Reference density rho0 (kg/m^3).")
+    gamma: float = Field(7.0, ge=1.0, le=10.0, description="Tait exponent gamma (-).")
+    sound_speed_coefficient: float = Field(
+        10.0,
+        ge=1.0,
+        le=100.0,
+        description="c0 = coefficient * sqrt(g * H_ref), H_ref the deepest still-water depth (-). "
+        "10-20 keeps density variations below about 1 %.",
+    )
+    gravity: PositiveFloat = Field(9.81, description="Gravitational acceleration g (m/s^2).")
+    kinematic_viscosity: PositiveFloat = Field(
+        1.0e-6, description="Kinematic viscosity nu0 for laminar viscosity (m^2/s)."
+    )
+
+
+class BeachStructureShape(Section):
+    """Flat bed, a bottom slope, an impermeable structure slope, a horizontal crest and a basin.
+
+    x is measured from the paddle's rest position, z from the flat bed.
+    """
+
+    kind: Literal["beach_structure"]
+    flat_length: PositiveFloat = Field(description="Length of the flat bed from the paddle (m).")
+    beach_slope: float = Field(gt=0.0, le=1.0, description="Bottom slope rise/run, 0.1 for 1:10.")
+    toe_depth: NonNegativeFloat = Field(description="Still-water depth at the toe ds (m).")
+    structure_slope: float = Field(
+        gt=0.0, le=10.0, description="Structure slope rise/run, 1/3 for 1:3, 1.5 for 2:3."
+    )
+    crest_freeboard: PositiveFloat = Field(description="Crest level above still water Rc (m).")
+    crest_width: PositiveFloat = Field(1.0, description="Width of the horizontal crest (m).")
+    basin_length: PositiveFloat = Field(
+        3.0, description="Length of the basin behind the crest that stores overtopped water (m)."
+    )
+    basin_depth: PositiveFloat = Field(
+        2.0, description="Depth of the basin floor below the crest (m)."
+    )
+
+
+class PolylineShape(Section):
+    """A bed/structure profile given point by point from the paddle to the end wall."""
+
+    kind: Literal["polyline"]
+    points: list[tuple[FiniteFloat, FiniteFloat]] = Field(
+        min_length=2,
+        description="(x, z) points of the bed and structure, x not decreasing (m).",
+    )
+
+    @model_validator(mode="after")
+    def _x_non_decreasing(self) -> PolylineShape:
+        xs = [p[0] for p in self.points]
+        if any(b < a for a, b in zip(xs, xs[1:], strict=False)):
+            raise ValueError("x of the points must not decrease from the paddle to the end wall")
+        return self
+
+
+FlumeShape = Annotated[BeachStructureShape | PolylineShape, Field(discriminator="kind")]
+
+
+class Flume(Section):
+    water_depth: PositiveFloat = Field(
+        description="Still-water depth over the bed at the paddle d; the still-water level is "
+        "z = bed at the paddle + water_depth (m)."
+    )
+    shape: FlumeShape
+    wall_height: PositiveFloat | None = Field(
+        None,
+        description="Height of the paddle and end walls above the bed at the paddle (m); "
+        "default: the highest profile point or still-water level plus half the water depth.",
+    )
+    water_extent: tuple[FiniteFloat, FiniteFloat] | None = Field(
+        None,
+        description="Only fill water between these x (m), e.g. a dam-break column; default: "
+        "from the paddle to where the profile rises above still water.",
+    )
+
+
+class ArtificialViscosity(Section):
+    kind: Literal["artificial"]
+    alpha: float = Field(0.01, ge=0.0, le=1.0, description="Monaghan's alpha (-).")
+
+
+class LaminarViscosity(Section):
+    kind: Literal["laminar"]
+
+
+class LaminarSPSViscosity(Section):
+    kind: Literal["laminar_sps"]
+    smagorinsky_constant: float = Field(0.12, gt=0.0, le=1.0, description="C_s (-).")
+    isotropic_constant: float = Field(0.0066, ge=0.0, le=1.0, description="C_I (-).")
+
+
+class NoViscosity(Section):
+    kind: Literal["none"]
+
+
+Viscosity = Annotated[
+    ArtificialViscosity | LaminarViscosity | LaminarSPSViscosity | NoViscosity,
+    Field(discriminator="kind"),
+]
+
+
+class ShepardFilter(Section):
+    kind: Literal["shepard"]
+    interval: int = Field(30, ge=1, le=10000, description="Re-initialise density every N steps.")
+
+
+class DeltaSPH(Section):
+    kind: Literal["delta_sph"]
+    delta: float = Field(0.1, gt=0.0, le=1.0, description="Density diffusion coefficient (-).")
+
+
+class NoDensityTreatment(Section):
+    kind: Literal["none"]
+
+
+DensityTreatment = Annotated[
+    ShepardFilter | DeltaSPH | NoDensityTreatment, Field(discriminator="kind")
+]
+
+
+class Numerics(Section):
+    particle_spacing: PositiveFloat = Field(description="Initial particle spacing dx (m).")
+    smoothing_ratio: float = Field(
+        1.3, ge=1.0, le=2.5, description="h/dx; SPHysics uses 0.92*sqrt(2) = 1.30 (-)."
+    )
+    kernel: Literal["quadratic", "cubic_spline", "wendland_c2"] = Field(
+        "quadratic", description="Smoothing kernel; all have support 2h."
+    )
+    integrator: Literal["predictor_corrector", "symplectic"] = Field(
+        "predictor_corrector", description="Time integration scheme."
+    )
+    cfl: float = Field(0.2, gt=0.0, le=5.0, description="Courant number of the Monaghan-Kos step.")
+    density_treatment: DensityTreatment = Field(
+        default_factory=lambda: ShepardFilter(kind="shepard"),
+        description="Shepard filter every N steps, delta-SPH diffusion, or none.",
+    )
+
+
+class RepulsiveWalls(Section):
+    kind: Literal["repulsive"]
+
+
+class DynamicWalls(Section):
+    kind: Literal["dynamic"]
+    layers: int | None = Field(
+        None, ge=1, le=6, description="Wall particle layers; default: enough to cover 2h."
+    )
+
+
+Walls = Annotated[RepulsiveWalls | DynamicWalls, Field(discriminator="kind")]
+
+
+class NoWavemaker(Section):
+    kind: Literal["none"]
+
+
+class _PaddleWaves(Section):
+    period: PositiveFloat = Field(description="Wave period T (s).")
+    ramp_periods: float = Field(
+        2.0, ge=0.0, le=20.0, description="Length of the smooth start of the motion, in periods."
+    )
+
+
+class PistonWavemaker(_PaddleWaves):
+    kind: Literal["piston"]
+    stroke: PositiveFloat | None = Field(None, description="Full paddle stroke S (m).")
+    wave_height: PositiveFloat | None = Field(
+        None, description="Target wave height H (m); the stroke follows from Biesel's theory."
+    )
+
+    @model_validator(mode="after")
+    def _stroke_or_height(self) -> PistonWavemaker:
+        if (self.stroke is None) == (self.wave_height is None):
+            raise ValueError("give exactly one of stroke or wave_height")
+        return self
+
+
+class FlexiblePistonWavemaker(_PaddleWaves):
+    kind: Literal["flexible_piston"]
+    wave_height: PositiveFloat = Field(description="Target wave height H (m).")
+
+
+Wavemaker = Annotated[
+    NoWavemaker | PistonWavemaker | FlexiblePistonWavemaker, Field(discriminator="kind")
+]
+
+
+class Gauge(Section):
+    name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_\-]+$", description="Column name.")
+    x: FiniteFloat = Field(description="Position along the flume (m).")
+
+
+class PressureProbe(Section):
+    name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_\-]+$", description="Column name.")
+    x: FiniteFloat = Field(description="Probe position x (m).")
+    z: FiniteFloat = Field(description="Probe position z (m).")
+
+
+class Overtopping(Section):
+    x: FiniteFloat | None = Field(
+        None, description="x of the overtopping line (m); default: the seaward edge of the crest."
+    )
+    first_wave: int = Field(2, ge=1, le=1000, description="First wave of the averaging window.")
+    last_wave: int = Field(6, ge=2, le=1000, description="Last wave of the averaging window.")
+
+    @model_validator(mode="after")
+    def _window_order(self) -> Overtopping:
+        if self.last_wave <= self.first_wave:
+            raise ValueError("last_wave must be greater than first_wave")
+        return self
+
+
+class Output(Section):
+    snapshot_interval: PositiveFloat = Field(0.5, description="Simulated time between VTU (s).")
+    probe_interval: PositiveFloat = Field(
+        0.02, description="Simulated time between gauge/pressure samples (s)."
+    )
+
+
+class Run(Section):
+    duration: PositiveFloat = Field(description="Simulated time (s).")
+
+
+class Reference(Section):
+    quantity: Literal["dimensionless_overtopping"] = Field(
+        "dimensionless_overtopping", description="What the value is: Q/(H sqrt(g H))."
+    )
+    value: PositiveFloat = Field(description="Reference value.")
+    source: str = Field(min_length=1, description="Citation of the reference value.")
+
+
+class Case(Section):
+    """A whole case file."""
+
+    case: CaseInfo
+    fluid: Fluid = Field(default_factory=Fluid)
+    flume: Flume
+    numerics: Numerics
+    viscosity: Viscosity = Field(
+        default_factory=lambda: LaminarSPSViscosity(kind="laminar_sps"),
+        description="Viscosity model: artificial, laminar, laminar_sps or none.",
+    )
+    walls: Walls = Field(default_factory=lambda: RepulsiveWalls(kind="repulsive"))
+    wavemaker: Wavemaker = Field(default_factory=lambda: NoWavemaker(kind="none"))
+    gauges: list[Gauge] = Field(default_factory=list)
+    pressure_probes: list[PressureProbe] = Field(default_factory=list)
+    overtopping: Overtopping | None = None
+    output: Output = Field(default_factory=Output)
+    run: Run
+    reference: Reference | None = None
+
+    @model_validator(mode="after")
+    def _unique_probe_names(self) -> Case:
+        for label, items in (("gauges", self.gauges), ("pressure_probes", self.pressure_probes)):
+            names = [item.name for item in items]
+            duplicates = sorted({n for n in names if names.count(n) > 1})
+            if duplicates:
+                raise ValueError(f"{label}: names must be unique, repeated: {duplicates}")
+        return self

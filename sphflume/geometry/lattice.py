@@ -1,0 +1,177 @@
+"""Initial particle layouts: a square fluid lattice below still water, wall particles on the solids.
+
+Kinds: 0 = fluid, 1 = fixed wall, 2 = paddle (moving wall).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sphflume.geometry.profile import FlumeProfile
+
+FLUID, WALL, PADDLE = 0, 1, 2
+KIND_NAMES = {FLUID: "fluid", WALL: "wall", PADDLE: "paddle"}
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """Particle positions of a new run; wall particles carry their inward unit normal.
+
+    ``x``, ``z``: positions (m); ``kind``: 0 fluid, 1 wall, 2 paddle; ``normal_x``, ``normal_z``:
+    inward wall normal (0 for fluid); ``layer``: wall layer index (0 on the solid line).
+    """
+
+    x: np.ndarray
+    z: np.ndarray
+    kind: np.ndarray
+    normal_x: np.ndarray
+    normal_z: np.ndarray
+    layer: np.ndarray
+
+    @property
+    def count(self) -> dict[str, int]:
+        counts = {name: int(np.count_nonzero(self.kind == k)) for k, name in KIND_NAMES.items()}
+        counts["total"] = int(self.kind.size)
+        return counts
+
+
+@dataclass(frozen=True)
+class WallLine:
+    """A polyline of solid wall, traversed with the fluid on its left."""
+
+    points: np.ndarray
+    kind: int
+
+
+def wall_lines(profile: FlumeProfile, moving_paddle: bool, paddle_travel: float) -> list[WallLine]:
+    """The solid outline as polylines with the fluid on their left.
+
+    A moving paddle is a separate vertical line at the paddle's rest position, and the bed extends
+    behind it by ``paddle_travel`` so the paddle never uncovers the bed.
+    """
+    bed = profile.bed
+    top = profile.wall_top
+    x0, z0 = bed[0]
+    x1, z1 = bed[-1]
+    tail = [(x1, top)] if top > z1 else []
+    if moving_paddle:
+        start = [(x0 - paddle_travel, z0)] if paddle_travel > 0.0 else []
+        fixed = np.array(start + [tuple(p) for p in bed] + tail, dtype=float)
+        paddle = np.array([(x0, z0), (x0, top)], dtype=float)
+        return [WallLine(fixed, WALL), WallLine(paddle[::-1], PADDLE)]
+    head = [(x0, top)] if top > z0 else []
+    fixed = np.array(head + [tuple(p) for p in bed] + tail, dtype=float)
+    return [WallLine(fixed, WALL)]
+
+
+def sample_polyline(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Points along a polyline at a spacing of at most ``spacing``, corners included once.
+
+    Returns positions (n, 2) and inward (left-hand) unit normals (n, 2); a corner takes the
+    normalised mean of its two segments' normals.
+    """
+    segments = np.diff(points, axis=0)
+    lengths = np.hypot(segments[:, 0], segments[:, 1])
+    keep = lengths > 0.0
+    points = np.vstack([points[:1], points[1:][keep]])
+    segments, lengths = segments[keep], lengths[keep]
+    tangents = segments / lengths[:, None]
+    normals = np.column_stack([-tangents[:, 1], tangents[:, 0]])
+    positions, point_normals = [points[:1]], [normals[:1]]
+    for i, (segment, length) in enumerate(zip(segments, lengths, strict=True)):
+        pieces = max(1, int(np.ceil(length / spacing - 1e-9)))
+        s = np.arange(1, pieces + 1)[:, None] / pieces
+        positions.append(points[i] + s * segment)
+        seg_normals = np.repeat(normals[i : i + 1], pieces, axis=0)
+        if i + 1 < len(segments):
+            corner = normals[i] + normals[i + 1]
+            norm = np.hypot(*corner)
+            seg_normals[-1] = corner / norm if norm > 1e-12 else normals[i]
+        point_normals.append(seg_normals)
+    return np.vstack(positions), np.vstack(point_normals)
+
+
+def distance_to_polyline(x: np.ndarray, z: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Shortest distance of each point (x, z) to a polyline."""
+    best = np.full(x.shape, np.inf)
+    for (ax, az), (bx, bz) in zip(points[:-1], points[1:], strict=True):
+        ex, ez = bx - ax, bz - az
+        length2 = ex * ex + ez * ez
+        if length2 == 0.0:
+            t = np.zeros_like(x)
+        else:
+            t = np.clip(((x - ax) * ex + (z - az) * ez) / length2, 0.0, 1.0)
+        best = np.minimum(best, np.hypot(x - (ax + t * ex), z - (az + t * ez)))
+    return best
+
+
+def fluid_lattice(profile: FlumeProfile, lines: list[WallLine], dx: float) -> np.ndarray:
+    """Fluid particles at the centres of a square grid of spacing dx aligned with the paddle.
+
+    A particle is kept when it lies inside the water's x range, above the bed, below still water,
+    and at least dx/2 from every wall line.
+    """
+    x_lo, x_hi = profile.water_x_range
+    z_lo = float(profile.bed[:, 1].min())
+    x0, z0 = profile.bed[0]
+    i_lo = int(np.floor((x_lo - x0) / dx))
+    i_hi = int(np.ceil((x_hi - x0) / dx))
+    j_lo = int(np.floor((z_lo - z0) / dx))
+    j_hi = int(np.ceil((profile.still_water_level - z0) / dx))
+    xs = x0 + (np.arange(i_lo, i_hi) + 0.5) * dx
+    zs = z0 + (np.arange(j_lo, j_hi) + 0.5) * dx
+    gx, gz = np.meshgrid(xs, zs, indexing="ij")
+    gx, gz = gx.ravel(), gz.ravel()
+    bed = profile.bed_levels(gx)
+    inside = (gx > x_lo) & (gx < x_hi) & (gz > bed) & (gz < profile.still_water_level)
+    gx, gz = gx[inside], gz[inside]
+    clear = np.ones(gx.shape, dtype=bool)
+    tolerance = 1e-9 * dx
+    for line in lines:
+        clear &= distance_to_polyline(gx, gz, line.points) >= 0.5 * dx - tolerance
+    return np.column_stack([gx[clear], gz[clear]])
+
+
+def wall_particles(
+    lines: list[WallLine], spacing: float, layers: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Wall particles along each line; extra layers are stacked outwards, one spacing apart."""
+    positions, normals, kinds, layer_ids = [], [], [], []
+    for line in lines:
+        points, line_normals = sample_polyline(line.points, spacing)
+        for layer in range(layers):
+            positions.append(points - layer * spacing * line_normals)
+            normals.append(line_normals)
+            kinds.append(np.full(len(points), line.kind, dtype=np.int8))
+            layer_ids.append(np.full(len(points), layer, dtype=np.int8))
+    return (
+        np.vstack(positions),
+        np.vstack(normals),
+        np.concatenate(kinds),
+        np.concatenate(layer_ids),
+    )
+
+
+def build_lattice(
+    profile: FlumeProfile,
+    dx: float,
+    *,
+    moving_paddle: bool,
+    paddle_travel: float = 0.0,
+    wall_layers: int = 1,
+) -> Lattice:
+    """The initial particles of a flume: fluid lattice plus wall (and paddle) particles."""
+    lines = wall_lines(profile, moving_paddle, paddle_travel)
+    fluid = fluid_lattice(profile, lines, dx)
+    walls, normals, kinds, layers = wall_particles(lines, dx, wall_layers)
+    n_fluid = len(fluid)
+    return Lattice(
+        x=np.concatenate([fluid[:, 0], walls[:, 0]]),
+        z=np.concatenate([fluid[:, 1], walls[:, 1]]),
+        kind=np.concatenate([np.zeros(n_fluid, dtype=np.int8), kinds]),
+        normal_x=np.concatenate([np.zeros(n_fluid), normals[:, 0]]),
+        normal_z=np.concatenate([np.zeros(n_fluid), normals[:, 1]]),
+        layer=np.concatenate([np.zeros(n_fluid, dtype=np.int8), layers]),
+    )

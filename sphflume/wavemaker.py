@@ -1,0 +1,565 @@
+"""Wavemaker: linear wave theory for the paddle and the paddle's prescribed motion laws.
+
+The paddle's motion law is a scalar function of time (times a shape in the vertical for the
+flexible piston), evaluated once per integrator stage, so this module is plain Python/NumPy.
+
+Conventions: ``z`` is the height above the (flat) bed at the paddle, ``depth`` the still-water
+depth ``d`` there, ``t`` the simulation time in seconds and ``x`` the paddle displacement,
+positive towards the flume (in the direction of wave propagation).
+
+References
+----------
+.. [1] R. G. Dean and R. A. Dalrymple, *Water Wave Mechanics for Engineers and Scientists*,
+   World Scientific, 1991: ch. 3 (dispersion relation, orbital motion) and ch. 6 (wavemakers).
+.. [2] F. Biesel and F. Suquet, "Les appareils générateurs de houle en laboratoire",
+   *La Houille Blanche* 6, 1951 (wavemaker transfer functions).
+.. [3] J. D. Fenton and W. D. McKee, "On calculating the lengths of water waves",
+   *Coastal Engineering* 14(6), 499-513, 1990 (explicit approximation of the wavenumber).
+.. [4] M. Gómez-Gesteira et al., *SPHysics user guide* (flexible-piston wavemaker), 2010.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = [
+    "FlexiblePistonMotion",
+    "NoMotion",
+    "PaddleMotion",
+    "PistonMotion",
+    "flexible_displacement_amplitude",
+    "flexible_displacement_profile",
+    "make_motion",
+    "piston_height_to_stroke",
+    "ramp",
+    "ramp_rate",
+    "stroke_for_wave_height",
+    "wavelength",
+    "wavenumber",
+]
+
+G = 9.81
+"""Default gravitational acceleration [m/s^2]."""
+
+_NEWTON_RTOL = 1e-12
+_NEWTON_MAX_ITER = 50
+
+MOTION_KINDS = ("piston", "flexible_piston", "none")
+"""Kinds accepted by :func:`make_motion`."""
+
+
+# --------------------------------------------------------------------------------------------
+# input checks
+# --------------------------------------------------------------------------------------------
+def _require_positive(name: str, value: float) -> float:
+    """Return ``value`` as a float, raising ``ValueError`` unless it is finite and > 0."""
+    value = float(value)
+    if not (math.isfinite(value) and value > 0.0):
+        raise ValueError(f"{name} must be a finite positive number, got {value!r}")
+    return value
+
+
+def _require_non_negative(name: str, value: float) -> float:
+    """Return ``value`` as a float, raising ``ValueError`` unless it is finite and >= 0."""
+    value = float(value)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise ValueError(f"{name} must be a finite non-negative number, got {value!r}")
+    return value
+
+
+def _like_z(values: NDArray[np.float64], z: ArrayLike) -> NDArray[np.float64] | float:
+    """Return ``values`` as a float when ``z`` is a scalar, else as an array of ``z``'s shape."""
+    if np.ndim(z) == 0:
+        return float(values)
+    return np.broadcast_to(values, np.shape(z)).astype(np.float64)
+
+
+# --------------------------------------------------------------------------------------------
+# linear wave theory
+# --------------------------------------------------------------------------------------------
+def wavenumber(period: float, depth: float, g: float = G) -> float:
+    r"""Wavenumber of a linear wave from the dispersion relation.
+
+    Solves
+
+    .. math:: \omega^2 = g k \tanh(k d), \qquad \omega = 2\pi / T
+
+    ([1]_, ch. 3) by Newton's method on the dimensionless form
+    :math:`y \tanh y = \omega^2 d / g` with :math:`y = k d`, started from the explicit
+    approximation of Fenton & McKee [3]_,
+    :math:`k_0 = (\omega^2/g) / \tanh\big((\omega^2 d/g)^{3/4}\big)^{2/3}`,
+    which is within 1.7 % everywhere, so a few iterations reach the tolerance.
+
+    Parameters
+    ----------
+    period : float
+        Wave period ``T`` [s], > 0.
+    depth : float
+        Still-water depth ``d`` [m], > 0.
+    g : float, optional
+        Gravitational acceleration [m/s^2], > 0.
+
+    Returns
+    -------
+    float
+        Wavenumber ``k`` [rad/m], converged to a relative step of 1e-12.
+
+    Raises
+    ------
+    ValueError
+        If any input is not finite and positive.
+    """
+    period = _require_positive("period", period)
+    depth = _require_positive("depth", depth)
+    g = _require_positive("g", g)
+    omega = 2.0 * math.pi / period
+    x = omega * omega * depth / g
+    y = x / math.tanh(x**0.75) ** (2.0 / 3.0)
+    for _ in range(_NEWTON_MAX_ITER):
+        t = math.tanh(y)
+        # d/dy (y tanh y) written with 1 - tanh^2 rather than sech^2 so deep water cannot overflow
+        step = (y * t - x) / (t + y * (1.0 - t * t))
+        y -= step
+        if abs(step) <= _NEWTON_RTOL * y:
+            return y / depth
+    raise RuntimeError(f"dispersion relation did not converge for T={period}, d={depth}")
+
+
+def wavelength(period: float, depth: float, g: float = G) -> float:
+    r"""Wavelength :math:`L = 2\pi / k` of a linear wave, ``k`` from :func:`wavenumber`.
+
+    Parameters
+    ----------
+    period : float
+        Wave period ``T`` [s], > 0.
+    depth : float
+        Still-water depth ``d`` [m], > 0.
+    g : float, optional
+        Gravitational acceleration [m/s^2], > 0.
+
+    Returns
+    -------
+    float
+        Wavelength ``L`` [m].
+    """
+    return 2.0 * math.pi / wavenumber(period, depth, g)
+
+
+def piston_height_to_stroke(k: float, depth: float) -> float:
+    r"""Biesel transfer function of a piston wavemaker, wave height over full stroke.
+
+    .. math:: \frac{H}{S} = \frac{2 (\cosh 2kd - 1)}{\sinh 2kd + 2kd}
+
+    ([1]_, ch. 6; [2]_). It tends to :math:`kd` in shallow water and to 2 in deep water.
+    Evaluated as :math:`2\tanh(kd) / (1 + 2kd/\sinh 2kd)` (using
+    :math:`\cosh 2y - 1 = 2\sinh^2 y`, :math:`\sinh 2y = 2\sinh y\cosh y`) with
+    :math:`2y/\sinh 2y = 4y e^{-2y} / (1 - e^{-4y})`, so that large ``kd`` cannot overflow and
+    small ``kd`` keeps its precision.
+
+    Parameters
+    ----------
+    k : float
+        Wavenumber [rad/m], > 0.
+    depth : float
+        Still-water depth ``d`` at the paddle [m], > 0.
+
+    Returns
+    -------
+    float
+        ``H / S`` (dimensionless), ``S`` the full stroke (twice the displacement amplitude).
+    """
+    y = _require_positive("k", k) * _require_positive("depth", depth)
+    two_y_over_sinh_2y = 4.0 * y * math.exp(-2.0 * y) / -math.expm1(-4.0 * y)
+    return 2.0 * math.tanh(y) / (1.0 + two_y_over_sinh_2y)
+
+
+def stroke_for_wave_height(wave_height: float, period: float, depth: float, g: float = G) -> float:
+    r"""Full piston stroke ``S`` that generates a linear wave of height ``H``.
+
+    :math:`S = H / (H/S)`, with ``H/S`` from :func:`piston_height_to_stroke` and ``k`` from
+    :func:`wavenumber` ([1]_, ch. 6). The paddle displacement amplitude is ``S / 2``.
+
+    Parameters
+    ----------
+    wave_height : float
+        Target wave height ``H`` [m], > 0.
+    period : float
+        Wave period ``T`` [s], > 0.
+    depth : float
+        Still-water depth ``d`` at the paddle [m], > 0.
+    g : float, optional
+        Gravitational acceleration [m/s^2], > 0.
+
+    Returns
+    -------
+    float
+        Full stroke ``S`` [m].
+    """
+    wave_height = _require_positive("wave_height", wave_height)
+    k = wavenumber(period, depth, g)
+    return wave_height / piston_height_to_stroke(k, depth)
+
+
+def flexible_displacement_profile(
+    z: ArrayLike, k: float, depth: float
+) -> NDArray[np.float64] | float:
+    r"""Vertical shape of the flexible-piston displacement, :math:`\cosh(kz) / \sinh(kd)`.
+
+    Derivation (linear theory, [1]_ ch. 3, ``z`` from the bed): the progressive wave
+    :math:`\eta = (H/2)\cos(kx - \omega t)` has the horizontal velocity
+
+    .. math:: u = \frac{H}{2} \frac{g k}{\omega} \frac{\cosh kz}{\cosh kd} \cos(kx - \omega t)
+              = \frac{H}{2} \omega \frac{\cosh kz}{\sinh kd} \cos(kx - \omega t),
+
+    using :math:`gk/\omega = \omega / \tanh kd` from the dispersion relation. Integrating in
+    time, the horizontal excursion of a particle has the amplitude
+
+    .. math:: \xi(z) = \frac{H}{2} \frac{\cosh kz}{\sinh kd}.
+
+    A paddle whose points move with exactly this excursion reproduces the wave's own velocity
+    on ``x = 0``, so it radiates the progressive wave of height ``H`` and no evanescent modes
+    (the "flexible piston" of SPHysics [4]_). This function returns the shape factor
+    :math:`\xi(z) / (H/2)`; see :func:`flexible_displacement_amplitude` for ``xi`` itself.
+
+    Heights are clipped to ``[0, d]``: paddle particles above the still-water level use the value
+    at the still-water level (linear theory says nothing above it) and any particles at or
+    below the bed (e.g. boundary layers of the paddle) use the bed value.
+
+    Parameters
+    ----------
+    z : array_like
+        Heights above the bed [m].
+    k : float
+        Wavenumber [rad/m], > 0.
+    depth : float
+        Still-water depth ``d`` [m], > 0.
+
+    Returns
+    -------
+    ndarray or float
+        :math:`\cosh(k z_c)/\sinh(kd)`, :math:`z_c = \min(\max(z, 0), d)`, shaped like ``z``.
+        Tends to the uniform :math:`1/(kd)` in shallow water.
+    """
+    k = _require_positive("k", k)
+    depth = _require_positive("depth", depth)
+    kz = k * np.clip(np.asarray(z, dtype=np.float64), 0.0, depth)
+    kd = k * depth
+    # cosh(kz)/sinh(kd) in exponentials of non-positive arguments: no overflow in deep water
+    shape = (np.exp(kz - kd) + np.exp(-kz - kd)) / -np.expm1(-2.0 * kd)
+    return _like_z(shape, z)
+
+
+def flexible_displacement_amplitude(
+    z: ArrayLike, wave_height: float, k: float, depth: float
+) -> NDArray[np.float64] | float:
+    r"""Flexible-piston displacement amplitude :math:`\xi(z) = (H/2)\cosh(kz)/\sinh(kd)`.
+
+    See :func:`flexible_displacement_profile` for the derivation ([1]_ ch. 3) and the clipping
+    of ``z`` to ``[0, d]``.
+
+    Parameters
+    ----------
+    z : array_like
+        Heights above the bed [m].
+    wave_height : float
+        Target wave height ``H`` [m], >= 0.
+    k : float
+        Wavenumber [rad/m], > 0.
+    depth : float
+        Still-water depth ``d`` [m], > 0.
+
+    Returns
+    -------
+    ndarray or float
+        Displacement amplitude [m], shaped like ``z``.
+    """
+    wave_height = _require_non_negative("wave_height", wave_height)
+    shape = flexible_displacement_profile(z, k, depth)
+    return 0.5 * wave_height * shape
+
+
+# --------------------------------------------------------------------------------------------
+# start ramp
+# --------------------------------------------------------------------------------------------
+def _ramp_fraction(t: ArrayLike, ramp_time: float) -> NDArray[np.float64]:
+    """Fraction ``s = t / ramp_time`` of the ramp done, clipped to [0, 1] (step at 0 if no ramp)."""
+    t = np.asarray(t, dtype=np.float64)
+    if ramp_time == 0.0:
+        return (t >= 0.0).astype(np.float64)
+    return np.clip(t / ramp_time, 0.0, 1.0)
+
+
+def ramp(t: ArrayLike, ramp_time: float) -> NDArray[np.float64] | float:
+    r"""Smooth start ramp, 0 at ``t <= 0`` rising to 1 at ``t >= ramp_time``.
+
+    Quintic "smoothstep", with :math:`s = t / T_r` clipped to [0, 1]:
+
+    .. math:: r(s) = 10 s^3 - 15 s^4 + 6 s^5,
+
+    the lowest-order polynomial with zero first *and* second derivatives at both ends. Chosen
+    over the cosine ramp :math:`(1 - \cos \pi s)/2` because the paddle acceleration
+    :math:`\ddot r\,x + 2\dot r\,\dot x + r\,\ddot x` then stays continuous at ``t = ramp_time``
+    too: in weakly-compressible SPH a jump in wall acceleration is a pressure impulse that
+    sends a spurious acoustic wave down the flume.
+
+    Parameters
+    ----------
+    t : array_like
+        Time [s].
+    ramp_time : float
+        Ramp duration ``T_r`` [s], >= 0; 0 means no ramp (a step to 1 at ``t = 0``).
+
+    Returns
+    -------
+    ndarray or float
+        Ramp factor in [0, 1], a float for scalar ``t``.
+    """
+    ramp_time = _require_non_negative("ramp_time", ramp_time)
+    s = _ramp_fraction(t, ramp_time)
+    value = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
+    return float(value) if value.ndim == 0 else value
+
+
+def ramp_rate(t: ArrayLike, ramp_time: float) -> NDArray[np.float64] | float:
+    r"""Time derivative of :func:`ramp`, :math:`\dot r = 30 s^2 (1 - s)^2 / T_r`.
+
+    Parameters
+    ----------
+    t : array_like
+        Time [s].
+    ramp_time : float
+        Ramp duration ``T_r`` [s], >= 0; 0 gives a zero rate (the step at 0 is not resolved).
+
+    Returns
+    -------
+    ndarray or float
+        :math:`dr/dt` [1/s], zero outside ``(0, ramp_time)``, a float for scalar ``t``.
+    """
+    ramp_time = _require_non_negative("ramp_time", ramp_time)
+    s = _ramp_fraction(t, ramp_time)
+    # a step has no resolved rate; the guard also avoids 0/0
+    scale = 0.0 if ramp_time == 0.0 else 30.0 / ramp_time
+    rate = scale * s**2 * (1.0 - s) ** 2
+    return float(rate) if rate.ndim == 0 else rate
+
+
+# --------------------------------------------------------------------------------------------
+# motion laws
+# --------------------------------------------------------------------------------------------
+class PaddleMotion(Protocol):
+    """What the integrator needs from a paddle: displacement and velocity at time ``t``."""
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Horizontal displacement [m] of paddle points at heights ``z`` above the bed."""
+        ...
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Horizontal velocity [m/s], the exact time derivative of :meth:`displacement`."""
+        ...
+
+
+@dataclass(frozen=True)
+class NoMotion:
+    """A stationary paddle: displacement and velocity are zero everywhere."""
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Zero displacement [m], shaped like ``z``."""
+        return _like_z(np.float64(0.0), z)
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Zero velocity [m/s], shaped like ``z``."""
+        return _like_z(np.float64(0.0), z)
+
+
+def _ramped_sine(t: float, omega: float, phase: float, ramp_time: float) -> tuple[float, float]:
+    r"""Return :math:`f = r(t)\sin(\omega t + \phi)` and :math:`\dot f`, product rule exactly."""
+    r = float(ramp(t, ramp_time))
+    r_dot = float(ramp_rate(t, ramp_time))
+    angle = omega * t + phase
+    value = r * math.sin(angle)
+    rate = r_dot * math.sin(angle) + r * omega * math.cos(angle)
+    return value, rate
+
+
+@dataclass(frozen=True)
+class PistonMotion:
+    r"""Rigid piston: :math:`x_p(t) = r(t)\,(S/2)\sin(\omega t + \phi)`, the same at every ``z``.
+
+    ``r`` is :func:`ramp`; the velocity includes :math:`\dot r`, so it is the exact derivative.
+    For a target wave height use :func:`stroke_for_wave_height` or :func:`make_motion`.
+
+    Parameters
+    ----------
+    stroke : float
+        Full stroke ``S`` [m] (twice the displacement amplitude), >= 0.
+    period : float
+        Period ``T`` [s], > 0; :math:`\omega = 2\pi/T`.
+    ramp_time : float
+        Duration of the start ramp [s], >= 0.
+    phase : float, optional
+        Phase :math:`\phi` [rad].
+    """
+
+    stroke: float
+    period: float
+    ramp_time: float
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require_non_negative("stroke", self.stroke)
+        _require_positive("period", self.period)
+        _require_non_negative("ramp_time", self.ramp_time)
+        if not math.isfinite(self.phase):
+            raise ValueError(f"phase must be finite, got {self.phase!r}")
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency :math:`2\\pi/T` [rad/s]."""
+        return 2.0 * math.pi / self.period
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Displacement [m] at time ``t``, shaped like ``z`` (uniform over the paddle)."""
+        value, _ = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        return _like_z(np.float64(0.5 * self.stroke * value), z)
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Velocity [m/s] at time ``t``, the time derivative of :meth:`displacement`."""
+        _, rate = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        return _like_z(np.float64(0.5 * self.stroke * rate), z)
+
+
+@dataclass(frozen=True)
+class FlexiblePistonMotion:
+    r"""Flexible piston: :math:`x_p(t, z) = r(t)\,\xi(z)\sin(\omega t + \phi)`.
+
+    :math:`\xi(z) = (H/2)\cosh(kz)/\sinh(kd)` is the linear-theory horizontal excursion at height
+    ``z`` above the bed (:func:`flexible_displacement_profile`; above the still-water level the
+    value at the still-water level), ``k`` from :func:`wavenumber`, ``r`` from :func:`ramp`.
+
+    Parameters
+    ----------
+    wave_height : float
+        Target wave height ``H`` [m], >= 0.
+    period : float
+        Period ``T`` [s], > 0.
+    depth : float
+        Still-water depth ``d`` at the paddle [m], > 0.
+    ramp_time : float
+        Duration of the start ramp [s], >= 0.
+    phase : float, optional
+        Phase :math:`\phi` [rad].
+    g : float, optional
+        Gravitational acceleration [m/s^2], used for ``k``.
+
+    Attributes
+    ----------
+    k : float
+        Wavenumber [rad/m] from :func:`wavenumber`, computed at construction.
+    """
+
+    wave_height: float
+    period: float
+    depth: float
+    ramp_time: float
+    phase: float = 0.0
+    g: float = G
+    k: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        _require_non_negative("wave_height", self.wave_height)
+        _require_non_negative("ramp_time", self.ramp_time)
+        if not math.isfinite(self.phase):
+            raise ValueError(f"phase must be finite, got {self.phase!r}")
+        # frozen: the derived wavenumber is set once here, bypassing the frozen __setattr__
+        object.__setattr__(self, "k", wavenumber(self.period, self.depth, self.g))
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency :math:`2\\pi/T` [rad/s]."""
+        return 2.0 * math.pi / self.period
+
+    def amplitude(self, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Displacement amplitude ``xi(z)`` [m], shaped like ``z``."""
+        return flexible_displacement_amplitude(z, self.wave_height, self.k, self.depth)
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Displacement [m] at time ``t`` of paddle points at heights ``z`` above the bed."""
+        value, _ = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        return self.amplitude(z) * value
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Velocity [m/s] at time ``t``, the time derivative of :meth:`displacement`."""
+        _, rate = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        return self.amplitude(z) * rate
+
+
+def make_motion(
+    kind: str,
+    *,
+    stroke: float | None = None,
+    wave_height: float | None = None,
+    period: float,
+    depth: float,
+    ramp_time: float,
+    phase: float = 0.0,
+    g: float = G,
+) -> PistonMotion | FlexiblePistonMotion | NoMotion:
+    """Build a paddle motion law from case parameters.
+
+    Parameters
+    ----------
+    kind : {"piston", "flexible_piston", "none"}
+        ``"piston"``: give exactly one of ``stroke`` or ``wave_height`` (the stroke then follows
+        from Biesel's transfer function, :func:`stroke_for_wave_height`).
+        ``"flexible_piston"``: give ``wave_height``. ``"none"``: a stationary paddle.
+    stroke : float, optional
+        Full piston stroke ``S`` [m].
+    wave_height : float, optional
+        Target wave height ``H`` [m].
+    period : float
+        Wave period ``T`` [s].
+    depth : float
+        Still-water depth at the paddle [m].
+    ramp_time : float
+        Duration of the start ramp [s].
+    phase : float, optional
+        Phase [rad].
+    g : float, optional
+        Gravitational acceleration [m/s^2].
+
+    Returns
+    -------
+    PistonMotion or FlexiblePistonMotion or NoMotion
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``kind`` or a missing, conflicting or invalid parameter.
+    """
+    if kind == "piston":
+        if (stroke is None) == (wave_height is None):
+            raise ValueError("piston: give exactly one of stroke or wave_height")
+        if stroke is None:
+            stroke = stroke_for_wave_height(wave_height, period, depth, g)
+        return PistonMotion(stroke=stroke, period=period, ramp_time=ramp_time, phase=phase)
+    if kind == "flexible_piston":
+        if wave_height is None:
+            raise ValueError("flexible_piston: wave_height is required")
+        if stroke is not None:
+            raise ValueError("flexible_piston: stroke is not used, give wave_height only")
+        return FlexiblePistonMotion(
+            wave_height=wave_height,
+            period=period,
+            depth=depth,
+            ramp_time=ramp_time,
+            phase=phase,
+            g=g,
+        )
+    if kind == "none":
+        return NoMotion()
+    raise ValueError(f"unknown wavemaker kind {kind!r}; known: {', '.join(MOTION_KINDS)}")

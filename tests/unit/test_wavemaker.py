@@ -1,0 +1,330 @@
+"""Unit tests for sphflume.wavemaker: linear theory, Biesel transfer, ramp and motion laws."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sphflume.wavemaker import (
+    FlexiblePistonMotion,
+    NoMotion,
+    PistonMotion,
+    flexible_displacement_amplitude,
+    flexible_displacement_profile,
+    make_motion,
+    piston_height_to_stroke,
+    ramp,
+    ramp_rate,
+    stroke_for_wave_height,
+    wavelength,
+    wavenumber,
+)
+
+G = 9.81
+
+periods = st.floats(min_value=0.2, max_value=60.0)
+depths = st.floats(min_value=1e-3, max_value=2000.0)
+
+
+def _omega(period: float) -> float:
+    return 2.0 * math.pi / period
+
+
+# ------------------------------------------------------------------------------------------
+# dispersion relation
+# ------------------------------------------------------------------------------------------
+@settings(max_examples=300, deadline=None)
+@given(period=periods, depth=depths)
+def test_dispersion_relation_satisfied(period: float, depth: float) -> None:
+    k = wavenumber(period, depth)
+    omega2 = _omega(period) ** 2
+    assert k > 0.0
+    assert abs(G * k * math.tanh(k * depth) - omega2) <= 1e-10 * omega2
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    period=periods,
+    depth=st.floats(min_value=0.1, max_value=50.0),
+    g=st.floats(min_value=1.0, max_value=30.0),
+)
+def test_dispersion_relation_with_other_gravity(period: float, depth: float, g: float) -> None:
+    k = wavenumber(period, depth, g)
+    omega2 = _omega(period) ** 2
+    assert abs(g * k * math.tanh(k * depth) - omega2) <= 1e-10 * omega2
+
+
+def test_deep_water_limit() -> None:
+    # d / L0 = 1000 / 1.56: tanh(kd) = 1 to machine precision
+    period, depth = 1.0, 1000.0
+    assert wavenumber(period, depth) == pytest.approx(_omega(period) ** 2 / G, rel=1e-14)
+
+
+def test_shallow_water_limit() -> None:
+    # kd ~ 1e-3: the relative correction to omega / sqrt(g d) is (kd)^2 / 6 ~ 2e-7
+    period, depth = 100.0, 0.05
+    k_shallow = _omega(period) / math.sqrt(G * depth)
+    assert k_shallow * depth < 1e-2
+    assert wavenumber(period, depth) == pytest.approx(k_shallow, rel=1e-5)
+
+
+def test_wavelength_is_two_pi_over_k() -> None:
+    assert wavelength(3.0, 2.0) == pytest.approx(2.0 * math.pi / wavenumber(3.0, 2.0), rel=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("period", "depth", "g"),
+    [
+        (0.0, 1.0, G),
+        (-1.0, 1.0, G),
+        (1.0, 0.0, G),
+        (1.0, -2.0, G),
+        (1.0, 1.0, 0.0),
+        (math.nan, 1.0, G),
+        (1.0, math.inf, G),
+    ],
+)
+def test_wavenumber_rejects_bad_input(period: float, depth: float, g: float) -> None:
+    with pytest.raises(ValueError):
+        wavenumber(period, depth, g)
+
+
+# ------------------------------------------------------------------------------------------
+# Biesel transfer function
+# ------------------------------------------------------------------------------------------
+def _biesel_direct(kd: float) -> float:
+    return 2.0 * (math.cosh(2.0 * kd) - 1.0) / (math.sinh(2.0 * kd) + 2.0 * kd)
+
+
+@pytest.mark.parametrize("kd", [0.05, 0.3, 0.8075, 1.5, 3.0, 10.0])
+def test_biesel_matches_textbook_form(kd: float) -> None:
+    assert piston_height_to_stroke(kd, 1.0) == pytest.approx(_biesel_direct(kd), rel=1e-12)
+
+
+def test_biesel_shallow_water_limit() -> None:
+    for kd in (1e-2, 1e-3, 1e-5):
+        # H/S = kd (1 - kd^2 / 6 + ...)
+        assert piston_height_to_stroke(kd / 2.0, 2.0) == pytest.approx(kd, rel=kd**2)
+
+
+def test_biesel_deep_water_limit() -> None:
+    assert piston_height_to_stroke(20.0, 1.0) == pytest.approx(2.0, rel=1e-12)
+    # no overflow far beyond where cosh(2kd) does
+    assert piston_height_to_stroke(1000.0, 1.0) == 2.0
+
+
+def test_saville_example() -> None:
+    # worked piston example quoted in the project brief: T = 4.73 s, d = 3 m, H = 1 m
+    period, depth, height = 4.73, 3.0, 1.0
+    assert wavelength(period, depth) == pytest.approx(23.4, abs=0.1)
+    assert stroke_for_wave_height(height, period, depth) / 2.0 == pytest.approx(0.624, abs=0.005)
+
+
+def test_stroke_inverts_transfer_function() -> None:
+    period, depth, height = 2.0, 0.6, 0.1
+    k = wavenumber(period, depth)
+    stroke = stroke_for_wave_height(height, period, depth)
+    assert stroke * piston_height_to_stroke(k, depth) == pytest.approx(height, rel=1e-14)
+
+
+@pytest.mark.parametrize("height", [0.0, -0.1, math.nan])
+def test_stroke_rejects_bad_height(height: float) -> None:
+    with pytest.raises(ValueError, match="wave_height"):
+        stroke_for_wave_height(height, 2.0, 1.0)
+
+
+# ------------------------------------------------------------------------------------------
+# ramp
+# ------------------------------------------------------------------------------------------
+def test_ramp_end_values() -> None:
+    assert ramp(0.0, 2.0) == 0.0
+    assert ramp(-1.0, 2.0) == 0.0
+    assert ramp(2.0, 2.0) == 1.0
+    assert ramp(7.5, 2.0) == 1.0
+    assert ramp(1.0, 2.0) == pytest.approx(0.5)
+
+
+def test_ramp_monotone_with_zero_end_slopes() -> None:
+    t = np.linspace(-0.5, 3.5, 4001)
+    r = ramp(t, 3.0)
+    assert np.all(np.diff(r) >= 0.0)
+    assert np.all(ramp_rate(t, 3.0) >= 0.0)
+    assert ramp_rate(0.0, 3.0) == 0.0
+    assert ramp_rate(3.0, 3.0) == 0.0
+
+
+def test_ramp_rate_is_derivative() -> None:
+    ramp_time, h = 2.0, 1e-6
+    t = np.linspace(0.01, 1.99, 50)
+    fd = (ramp(t + h, ramp_time) - ramp(t - h, ramp_time)) / (2.0 * h)
+    np.testing.assert_allclose(ramp_rate(t, ramp_time), fd, atol=1e-8)
+
+
+def test_zero_ramp_time_is_a_step() -> None:
+    assert ramp(0.0, 0.0) == 1.0
+    assert ramp(-1e-9, 0.0) == 0.0
+    assert ramp_rate(1.0, 0.0) == 0.0
+
+
+def test_ramp_rejects_negative_time() -> None:
+    with pytest.raises(ValueError, match="ramp_time"):
+        ramp(1.0, -1.0)
+
+
+# ------------------------------------------------------------------------------------------
+# motion laws
+# ------------------------------------------------------------------------------------------
+Z = np.array([0.0, 0.1, 0.25, 0.4, 0.5, 0.7])  # paddle particles, the last two above d = 0.5
+TIMES = [0.0, 0.3, 1.1, 2.0, 2.9, 3.0, 3.4, 10.7]  # ramp_time = 3: during, at the end, after
+
+
+def _assert_velocity_is_derivative(motion, z) -> None:
+    h = 1e-6
+    for t in TIMES:
+        fd = (np.asarray(motion.displacement(t + h, z)) - motion.displacement(t - h, z)) / (2 * h)
+        np.testing.assert_allclose(motion.velocity(t, z), fd, rtol=1e-6, atol=1e-9)
+
+
+def test_piston_velocity_is_derivative() -> None:
+    _assert_velocity_is_derivative(PistonMotion(stroke=0.2, period=1.7, ramp_time=3.0), Z)
+    _assert_velocity_is_derivative(
+        PistonMotion(stroke=0.2, period=1.7, ramp_time=3.0, phase=0.9), 0.3
+    )
+
+
+def test_flexible_velocity_is_derivative() -> None:
+    motion = FlexiblePistonMotion(wave_height=0.08, period=1.7, depth=0.5, ramp_time=3.0)
+    _assert_velocity_is_derivative(motion, Z)
+    _assert_velocity_is_derivative(motion, 0.2)
+
+
+def test_piston_after_ramp_is_pure_sine() -> None:
+    motion = PistonMotion(stroke=0.2, period=1.7, ramp_time=3.0)
+    t = 5.3
+    omega = _omega(1.7)
+    np.testing.assert_allclose(motion.displacement(t, Z), 0.1 * math.sin(omega * t))
+    np.testing.assert_allclose(motion.velocity(t, Z), 0.1 * omega * math.cos(omega * t))
+    assert motion.displacement(0.0, Z).shape == Z.shape
+    assert isinstance(motion.displacement(t, 0.2), float)
+
+
+def test_motions_start_at_rest() -> None:
+    for motion in (
+        PistonMotion(stroke=0.2, period=1.7, ramp_time=3.0, phase=1.0),
+        FlexiblePistonMotion(wave_height=0.08, period=1.7, depth=0.5, ramp_time=3.0),
+    ):
+        np.testing.assert_array_equal(motion.displacement(0.0, Z), 0.0)
+        np.testing.assert_array_equal(motion.velocity(0.0, Z), 0.0)
+
+
+def test_flexible_after_ramp_follows_profile() -> None:
+    height, period, depth = 0.08, 1.7, 0.5
+    motion = FlexiblePistonMotion(wave_height=height, period=period, depth=depth, ramp_time=3.0)
+    k = wavenumber(period, depth)
+    t = 4.2
+    expected = 0.5 * height * np.cosh(k * np.minimum(Z, depth)) / math.sinh(k * depth)
+    np.testing.assert_allclose(motion.displacement(t, Z), expected * math.sin(_omega(period) * t))
+
+
+def test_no_motion_is_zero() -> None:
+    motion = NoMotion()
+    np.testing.assert_array_equal(motion.displacement(1.0, Z), np.zeros_like(Z))
+    np.testing.assert_array_equal(motion.velocity(1.0, Z), np.zeros_like(Z))
+    assert motion.velocity(1.0, 0.3) == 0.0
+
+
+def test_motion_is_frozen() -> None:
+    motion = PistonMotion(stroke=0.2, period=1.7, ramp_time=3.0)
+    with pytest.raises(AttributeError):
+        motion.stroke = 0.3  # type: ignore[misc]
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"stroke": -0.1}, "stroke"), ({"period": 0.0}, "period"), ({"ramp_time": -1.0}, "ramp_time")],
+)
+def test_piston_rejects_bad_parameters(kwargs: dict, name: str) -> None:
+    params = {"stroke": 0.2, "period": 1.7, "ramp_time": 3.0} | kwargs
+    with pytest.raises(ValueError, match=name):
+        PistonMotion(**params)
+
+
+# ------------------------------------------------------------------------------------------
+# flexible profile
+# ------------------------------------------------------------------------------------------
+def test_flexible_profile_at_surface_and_bed() -> None:
+    height, depth = 0.1, 0.6
+    k = wavenumber(1.4, depth)
+    kd = k * depth
+    surface = flexible_displacement_amplitude(depth, height, k, depth)
+    bed = flexible_displacement_amplitude(0.0, height, k, depth)
+    assert surface == pytest.approx(0.5 * height * math.cosh(kd) / math.sinh(kd), rel=1e-13)
+    assert bed == pytest.approx(0.5 * height / math.sinh(kd), rel=1e-13)
+    # above still water: the still-water value; below the bed: the bed value
+    assert flexible_displacement_amplitude(depth + 0.2, height, k, depth) == surface
+    assert flexible_displacement_amplitude(-0.01, height, k, depth) == bed
+
+
+def test_flexible_profile_shape_and_monotone() -> None:
+    k, depth = 2.0, 0.8
+    z = np.linspace(0.0, depth, 41)
+    shape = flexible_displacement_profile(z, k, depth)
+    np.testing.assert_allclose(shape, np.cosh(k * z) / np.sinh(k * depth), rtol=1e-13)
+    assert np.all(np.diff(shape) > 0.0)
+
+
+def test_flexible_profile_shallow_water_is_uniform_piston() -> None:
+    period, depth, height = 60.0, 0.05, 0.01
+    k = wavenumber(period, depth)
+    kd = k * depth
+    assert kd < 1e-2
+    z = np.linspace(0.0, depth, 11)
+    xi = flexible_displacement_amplitude(z, height, k, depth)
+    # uniform to O((kd)^2) and equal to the piston's S/2 = H / (2 kd)
+    assert np.ptp(xi) / xi.mean() < kd**2
+    np.testing.assert_allclose(xi, 0.5 * stroke_for_wave_height(height, period, depth), rtol=kd**2)
+
+
+def test_flexible_profile_deep_water_does_not_overflow() -> None:
+    shape = flexible_displacement_profile(np.array([0.0, 500.0, 1000.0]), 1.0, 1000.0)
+    assert np.all(np.isfinite(shape))
+    assert shape[-1] == pytest.approx(1.0)
+    assert shape[0] == pytest.approx(0.0, abs=1e-300)
+
+
+# ------------------------------------------------------------------------------------------
+# make_motion
+# ------------------------------------------------------------------------------------------
+def test_make_motion_piston_from_stroke_and_from_height() -> None:
+    common = {"period": 4.73, "depth": 3.0, "ramp_time": 5.0}
+    from_stroke = make_motion("piston", stroke=0.5, **common)
+    assert from_stroke == PistonMotion(stroke=0.5, period=4.73, ramp_time=5.0)
+    from_height = make_motion("piston", wave_height=1.0, **common)
+    assert isinstance(from_height, PistonMotion)
+    assert from_height.stroke == pytest.approx(stroke_for_wave_height(1.0, 4.73, 3.0))
+
+
+def test_make_motion_flexible_and_none() -> None:
+    motion = make_motion("flexible_piston", wave_height=0.1, period=2.0, depth=0.7, ramp_time=4.0)
+    assert motion == FlexiblePistonMotion(wave_height=0.1, period=2.0, depth=0.7, ramp_time=4.0)
+    assert isinstance(make_motion("none", period=2.0, depth=0.7, ramp_time=4.0), NoMotion)
+
+
+@pytest.mark.parametrize(
+    ("kind", "kwargs", "message"),
+    [
+        ("piston", {}, "stroke or wave_height"),
+        ("piston", {"stroke": 0.2, "wave_height": 0.1}, "stroke or wave_height"),
+        ("flexible_piston", {}, "wave_height"),
+        ("flexible_piston", {"wave_height": 0.1, "stroke": 0.2}, "stroke"),
+        ("flap", {"stroke": 0.2}, "flap"),
+        ("piston", {"wave_height": -0.1}, "wave_height"),
+    ],
+)
+def test_make_motion_errors(kind: str, kwargs: dict, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        make_motion(kind, period=2.0, depth=0.7, ramp_time=4.0, **kwargs)
