@@ -11,13 +11,26 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
+from sphflume.case import schema
 from sphflume.case.io import CaseError, Problem
 from sphflume.case.schema import Case, DynamicWalls, NoWavemaker
 from sphflume.geometry.lattice import Lattice, build_lattice
 from sphflume.geometry.profile import FlumeProfile, make_profile
+from sphflume.physics import density as density_terms
+from sphflume.physics import viscosity as viscosity_terms
+from sphflume.physics import walls as wall_terms
+from sphflume.physics.eos import make_tait_eos
+from sphflume.sph.kernels import make_kernel
+from sphflume.sph.rates import Particles, Physics
 from sphflume.wavemaker import FlexiblePistonMotion, NoMotion, make_motion
 
 MIN_PARTICLES_OVER_DEPTH = 4
+MAX_PARTICLES = 10_000_000
+"""More particles than a 2D flume run of this code can hold: a too fine dx or a too big flume."""
+MAX_STEPS = 1_000_000_000
+"""More time steps than any run can take: a too long duration or a too small time step."""
 
 
 @dataclass(frozen=True)
@@ -187,6 +200,61 @@ def _geometry_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[
             )
         elif not profile.x_start < line < profile.x_end:
             problems.append(Problem("overtopping.x", line, inside))
+    return problems + _size_problems(case, profile, H_ref)
+
+
+def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Problem]:
+    """The paddle motion must be computable and fit the flume; particles and steps be bounded.
+
+    Comparisons are written ``not value <= limit`` so that an overflow to inf or nan fails too.
+    """
+    problems: list[Problem] = []
+    dx = case.numerics.particle_spacing
+    h = case.numerics.smoothing_ratio * dx
+    travel = 0.0
+    wavemaker = case.wavemaker
+    if not isinstance(wavemaker, NoWavemaker):
+        try:
+            travel = _paddle_travel(_motion(case, profile), profile, h)
+        except (ValueError, RuntimeError, ArithmeticError) as error:
+            allowed = f"a period for which the paddle motion can be computed ({error})"
+            problems.append(Problem("wavemaker.period", wavemaker.period, allowed))
+        length = profile.x_end - profile.x_start
+        if not travel - 2.0 * h < length:
+            key = "stroke" if getattr(wavemaker, "stroke", None) is not None else "wave_height"
+            allowed = (
+                f"smaller: the paddle would move {travel - 2.0 * h:.4g} m, "
+                f"more than the flume length {length:.4g} m"
+            )
+            problems.append(Problem(f"wavemaker.{key}", getattr(wavemaker, key), allowed))
+            travel = 0.0
+    x_lo, x_hi = profile.water_x_range
+    z_lo = float(profile.bed[:, 1].min())
+    fluid = ((x_hi - x_lo) / dx + 2.0) * ((profile.still_water_level - z_lo) / dx + 2.0)
+    segments = np.diff(profile.bed, axis=0)
+    outline = float(np.hypot(segments[:, 0], segments[:, 1]).sum())
+    outline += 2.0 * max(0.0, profile.wall_top - z_lo) + travel
+    estimate = fluid + outline / dx * _wall_layers(case, h, dx)
+    if not estimate <= MAX_PARTICLES:
+        allowed = (
+            f"at least about {dx * math.sqrt(estimate / MAX_PARTICLES):.3g} m: this flume "
+            f"would take about {estimate:.3g} particles, the most is {MAX_PARTICLES:,}"
+        )
+        problems.append(Problem("numerics.particle_spacing", dx, allowed))
+        return problems
+    g = case.fluid.gravity
+    c0 = case.fluid.sound_speed_coefficient * math.sqrt(g * H_ref)
+    if not c0 < math.inf:
+        problems.append(Problem("fluid.gravity", g, "smaller: the sound speed overflows"))
+        return problems
+    dt = case.numerics.cfl * min(math.sqrt(h / g), h / c0 if c0 > 0.0 else math.inf)
+    steps = case.run.duration / dt if dt > 0.0 else math.inf
+    if not steps <= MAX_STEPS:
+        allowed = (
+            f"at most {MAX_STEPS * dt:.4g} s: with the estimated time step {dt:.3g} s this run "
+            f"would take {steps:.3g} steps, the most is {MAX_STEPS:,} (or raise numerics.cfl)"
+        )
+        problems.append(Problem("run.duration", case.run.duration, allowed))
     return problems
 
 
@@ -228,3 +296,79 @@ def _wall_layers(case: Case, h: float, dx: float) -> int:
     if isinstance(walls, DynamicWalls):
         return walls.layers or math.ceil(2.0 * h / dx)
     return 1
+
+
+def make_physics(setup: Setup) -> Physics:
+    """The scene's terms: each option of the case becomes the NamedTuple whose type selects it."""
+    case, h = setup.case, setup.h
+    eta2 = 0.01 * h * h
+    viscosity_case = case.viscosity
+    viscosity: Any = viscosity_terms.NoViscosity()
+    turbulence: Any = viscosity_terms.NoTurbulence()
+    if isinstance(viscosity_case, schema.ArtificialViscosity):
+        viscosity = viscosity_terms.ArtificialViscosity(viscosity_case.alpha, h, eta2)
+    elif isinstance(viscosity_case, schema.LaminarViscosity | schema.LaminarSPSViscosity):
+        viscosity = viscosity_terms.LaminarViscosity(case.fluid.kinematic_viscosity, eta2)
+    if isinstance(viscosity_case, schema.LaminarSPSViscosity):
+        turbulence = viscosity_terms.SPSTurbulence(
+            viscosity_case.smagorinsky_constant, viscosity_case.isotropic_constant, setup.dx
+        )
+    if isinstance(case.walls, DynamicWalls):
+        walls: Any = wall_terms.DynamicWalls()
+    else:
+        walls = wall_terms.RepulsiveWalls(
+            A=0.01 * setup.c0**2 / h,
+            h=h,
+            db=setup.dx,
+            c0=setup.c0,
+            still_water_level=setup.profile.still_water_level,
+            h0=setup.H_ref,
+        )
+    treatment = case.numerics.density_treatment
+    diffusion: Any = density_terms.NoDensityDiffusion()
+    if isinstance(treatment, schema.DeltaSPH):
+        diffusion = density_terms.DeltaSPH(treatment.delta, h, setup.c0)
+    return Physics(
+        kernel=make_kernel(case.numerics.kernel, h),
+        eos=make_tait_eos(setup.rho0, setup.c0, setup.gamma),
+        viscosity=viscosity,
+        turbulence=turbulence,
+        walls=walls,
+        diffusion=diffusion,
+        h=h,
+        eta2=eta2,
+        gx=0.0,
+        gz=-setup.g,
+    )
+
+
+def initial_particles(setup: Setup) -> Particles:
+    """Particles at rest with the hydrostatic density of their depth below still water."""
+    lattice = setup.lattice
+    depth = np.maximum(setup.profile.still_water_level - lattice.z, 0.0)
+    rho = setup.rho0 * (1.0 + setup.rho0 * setup.g * depth / setup.B) ** (1.0 / setup.gamma)
+    n = lattice.x.size
+    return Particles(
+        x=lattice.x.copy(),
+        z=lattice.z.copy(),
+        u=np.zeros(n),
+        w=np.zeros(n),
+        rho=rho,
+        m=np.full(n, setup.m),
+        kind=lattice.kind.copy(),
+        nx=lattice.normal_x.copy(),
+        nz=lattice.normal_z.copy(),
+    )
+
+
+def domain_box(setup: Setup) -> tuple[float, float, float, float]:
+    """(x_min, x_max, z_min, z_max) that fluid particles must stay in: the walls' extent plus
+    2h, and above the wall top by the deepest water depth (room for splash)."""
+    x, z = setup.lattice.x, setup.lattice.z
+    margin = 2.0 * setup.h
+    return (
+        float(x.min() - margin),
+        float(x.max() + margin),
+        float(z.min() - margin),
+        float(setup.profile.wall_top + setup.H_ref + margin),
+    )

@@ -10,6 +10,7 @@ from typing import Annotated
 import tomli_w
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from sphflume.case.io import CaseError, read_case
@@ -33,9 +34,14 @@ SetOption = Annotated[
 
 
 def _fail_invalid(error: CaseError) -> None:
-    err.print(f"[bold red]error:[/] invalid case [bold]{error.source}[/]", highlight=False)
+    # soft_wrap: a problem stays on one line whatever the terminal width, so it can be grepped
+    err.print(
+        f"[bold red]error:[/] invalid case [bold]{escape(error.source)}[/]",
+        highlight=False,
+        soft_wrap=True,
+    )
     for problem in error.problems:
-        err.print(f"  - {problem.describe()}", markup=False, highlight=False)
+        err.print(f"  - {problem.describe()}", markup=False, highlight=False, soft_wrap=True)
     raise typer.Exit(EXIT_INVALID_CASE)
 
 
@@ -61,7 +67,7 @@ def validate(
     if as_json:
         sys.stdout.write(json.dumps(info) + "\n")
         return
-    table = Table(title=f"{info['case']} ({case_path})", show_header=False)
+    table = Table(title=escape(f"{info['case']} ({case_path})"), show_header=False)
     counts = info["particles"]
     table.add_row(
         "particles",

@@ -24,7 +24,8 @@ class Problem:
 
     def describe(self) -> str:
         shown = "(missing)" if self.value is _MISSING else repr(self.value)
-        return f"{self.key or '(case)'} = {shown}: {self.allowed}"
+        key = self.key if self.key.isprintable() else repr(self.key)  # one line per problem
+        return f"{key or '(case)'} = {shown}: {self.allowed}"
 
 
 class _Missing:
@@ -142,8 +143,10 @@ def _problem_from_pydantic(data: Mapping[str, Any], item: Mapping[str, Any]) -> 
     """
     parts: list[str] = []
     node: Any = data
+    tagged: Any = None  # the union input whose tag was dropped: its keys are never tags again
     for element in item["loc"]:
-        if isinstance(node, Mapping) and element not in node and node.get("kind") == element:
+        if isinstance(node, Mapping) and node is not tagged and node.get("kind") == element:
+            tagged = node
             continue
         parts.append(str(element))
         if isinstance(node, Mapping):
@@ -155,7 +158,13 @@ def _problem_from_pydantic(data: Mapping[str, Any], item: Mapping[str, Any]) -> 
     value = _MISSING if item["type"] == "missing" else item.get("input", _MISSING)
     if isinstance(value, Mapping):
         value = _MISSING if item["type"] == "missing" else dict(value)
+    if item["type"] in _TAG_ERRORS and isinstance(node, Mapping):
+        parts.append("kind")  # the option's tag is what is wrong: name it, not the whole table
+        value = node.get("kind", _MISSING)
     return Problem(".".join(parts), value, _allowed(item))
+
+
+_TAG_ERRORS = ("union_tag_invalid", "union_tag_not_found")
 
 
 def _allowed(item: Mapping[str, Any]) -> str:
@@ -164,5 +173,9 @@ def _allowed(item: Mapping[str, Any]) -> str:
         return "required field is missing"
     if kind == "extra_forbidden":
         return "unknown key (check the spelling; see `sphflume init` for a complete case)"
+    if kind == "union_tag_invalid":
+        return f"one of {item.get('ctx', {}).get('expected_tags', '')}"
+    if kind == "union_tag_not_found":
+        return "required field is missing: it selects the option"
     message = str(item["msg"])
     return message.removeprefix("Value error, ")

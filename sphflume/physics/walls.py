@@ -1,0 +1,104 @@
+"""Wall models: repulsive-force wall particles or dynamic wall particles.
+
+Roles decide, per pair, whether a wall particle takes part in the SPH sums like fluid
+(:func:`interacts_as_fluid`), which wall force it exerts (:func:`boundary_acceleration`) and
+whether it carries a density of its own (:func:`evolves_density`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+from sphflume.sph.terms import role
+
+FLUID = 0
+
+
+class RepulsiveWalls(NamedTuple):
+    """Monaghan & Kos (1999) repulsive wall particles with SPHysics's epsilon factors.
+
+    A wall particle at spacing db with inward normal n pushes a fluid particle at normal distance
+    psi and tangential offset xi with f = n R(psi) P(xi) eps(z, u_perp):
+    R = A (1 - q)/sqrt(q), q = psi/(2h) < 1, A = 0.01 c0^2 / h;
+    P = (1 + cos(pi xi / db)) / 2 for |xi| < db (a partition of unity along the wall);
+    eps = eps(z) + eps(u_perp): eps(z) = 0.02 above still water, |z/h0| + 0.02 down to depth h0,
+    1 deeper; eps(u_perp) = min(1, 20 |u_perp| / c0) when approaching the wall, else 0.
+    """
+
+    A: float
+    h: float
+    db: float
+    c0: float
+    still_water_level: float
+    h0: float
+
+
+class DynamicWalls(NamedTuple):
+    """Crespo et al. (2007): wall particles obey continuity and the EOS but move as prescribed."""
+
+
+@role
+def interacts_as_fluid(walls, kind_j):
+    """Whether neighbour j enters the pressure, viscosity and continuity sums."""
+
+
+@role
+def evolves_density(walls, kind_i):
+    """Whether particle i integrates the continuity equation."""
+
+
+@role
+def boundary_acceleration(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
+    """Wall force per unit mass (ax, az) on fluid particle i from wall particle j.
+
+    dx, dz = r_i - r_j; du, dw = v_i - v_j; (nx_j, nz_j) the wall's inward unit normal.
+    """
+
+
+@interacts_as_fluid.implements(RepulsiveWalls)
+def _repulsive_interacts(walls, kind_j):
+    return kind_j == FLUID
+
+
+@evolves_density.implements(RepulsiveWalls)
+def _repulsive_density(walls, kind_i):
+    return kind_i == FLUID
+
+
+@boundary_acceleration.implements(RepulsiveWalls)
+def _repulsive_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
+    if kind_j == FLUID:
+        return 0.0, 0.0
+    psi = dx * nx_j + dz * nz_j
+    q = psi / (2.0 * walls.h)
+    xi = abs(dz * nx_j - dx * nz_j)
+    if q <= 0.0 or q >= 1.0 or xi >= walls.db:
+        return 0.0, 0.0
+    depth = walls.still_water_level - z_i
+    if depth <= 0.0:
+        eps_z = 0.02
+    elif depth <= walls.h0:
+        eps_z = depth / walls.h0 + 0.02
+    else:
+        eps_z = 1.0
+    u_perp = du * nx_j + dw * nz_j
+    eps_u = min(1.0, 20.0 * abs(u_perp) / walls.c0) if u_perp < 0.0 else 0.0
+    along = 0.5 * (1.0 + math.cos(math.pi * xi / walls.db))
+    force = walls.A * (1.0 - q) / math.sqrt(q) * along * (eps_z + eps_u)
+    return force * nx_j, force * nz_j
+
+
+@interacts_as_fluid.implements(DynamicWalls)
+def _dynamic_interacts(walls, kind_j):
+    return True
+
+
+@evolves_density.implements(DynamicWalls)
+def _dynamic_density(walls, kind_i):
+    return True
+
+
+@boundary_acceleration.implements(DynamicWalls)
+def _dynamic_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
+    return 0.0, 0.0

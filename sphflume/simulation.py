@@ -1,0 +1,328 @@
+"""The model (particles + physics + one time step) and the simulation (run control and outputs).
+
+The model knows nothing about files or schedules; the simulation owns the clock, lands every step
+on scheduled output times exactly, writes snapshots and the summary, and shows progress.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numba
+import numpy as np
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+from sphflume.build import Setup, domain_box, initial_particles, make_physics
+from sphflume.output.summary import write_json
+from sphflume.output.vtu import PvdCollection
+from sphflume.physics.walls import DynamicWalls
+from sphflume.sph.kernels import support_radius
+from sphflume.sph.neighbours import build_neighbour_list, cell_order, make_cell_grid
+from sphflume.sph.rates import (
+    Particles,
+    Physics,
+    allocate_rates,
+    equation_of_state,
+    evaluate_rates,
+    shepard_filter,
+)
+from sphflume.time_stepping.integrators import INTEGRATORS, half_step
+from sphflume.time_stepping.timestep import land_on, stable_timestep
+
+FLUID, WALL, PADDLE = 0, 1, 2
+REORDER_INTERVAL = 50
+EXIT_OK, EXIT_UNSTABLE = 0, 3
+
+
+class Unstable(RuntimeError):
+    """The run left the range where its results mean anything."""
+
+
+class Model:
+    """Particles, their physics and the paddle: advances the state by one step.
+
+    Parameters
+    ----------
+    physics : Physics
+        The scene's terms.
+    particles : Particles
+        Initial particles (owned and modified by the model).
+    box : tuple
+        (x_min, x_max, z_min, z_max) of the neighbour grid.
+    motion : object
+        Paddle motion law with ``displacement(t, z)`` and ``velocity(t, z)``.
+    """
+
+    def __init__(
+        self,
+        physics: Physics,
+        particles: Particles,
+        box: tuple[float, float, float, float],
+        motion: Any,
+        *,
+        cfl: float,
+        integrator: str,
+        shepard_interval: int,
+        bed_z: float,
+    ):
+        self.physics = physics
+        self.cfl = cfl
+        self.finish = INTEGRATORS[integrator]
+        self.shepard_interval = shepard_interval
+        self.motion = motion
+        self.radius = support_radius(physics.kernel)
+        self.grid = make_cell_grid(*box, cell_size=self.radius)
+        self.particles = particles
+        self.ids = np.arange(particles.x.size)
+        self.rest_x = particles.x.copy()
+        self.height = particles.z - bed_z
+        self.rates = allocate_rates(particles.x.size)
+        self._refresh_derived()
+        self.steps = 0
+        self.force_evaluations = 0
+
+    def _refresh_derived(self) -> None:
+        p = self.particles
+        self.paddle = np.flatnonzero(p.kind == PADDLE)
+        dynamic = isinstance(self.physics.walls, DynamicWalls)
+        self.evolves = np.ones(p.x.size, dtype=np.bool_) if dynamic else p.kind == FLUID
+        self.half = Particles(*(a.copy() for a in p))
+
+    def _neighbours(self, particles: Particles) -> tuple[np.ndarray, np.ndarray]:
+        return build_neighbour_list(self.grid, particles.x, particles.z, self.radius)
+
+    def _place_paddle(self, particles: Particles, t: float) -> None:
+        if self.paddle.size == 0:
+            return
+        heights = self.height[self.paddle]
+        particles.x[self.paddle] = self.rest_x[self.paddle] + self.motion.displacement(t, heights)
+        particles.u[self.paddle] = self.motion.velocity(t, heights)
+
+    def reorder(self) -> None:
+        """Sort all arrays by cell so that neighbours are near in memory."""
+        order = cell_order(self.grid, self.particles.x, self.particles.z)
+        self.particles = Particles(*(a[order] for a in self.particles))
+        self.ids, self.rest_x, self.height = self.ids[order], self.rest_x[order], self.height[order]
+        self.rates = allocate_rates(order.size)
+        self._refresh_derived()
+
+    def rates_and_timestep(self, t: float) -> float:
+        """Rates at the current state and the stable step; applies the Shepard filter when due."""
+        p = self.particles
+        start, index = self._neighbours(p)
+        if self.shepard_interval and self.steps > 0 and self.steps % self.shepard_interval == 0:
+            shepard_filter(self.physics, p, start, index, self.rates)
+        evaluate_rates(self.physics, p, start, index, self.rates)
+        self.force_evaluations += 1
+        r = self.rates
+        return stable_timestep(
+            self.physics.h, self.cfl, p.kind, r.ax, r.az, r.c, r.mu_max, self.evolves
+        )
+
+    def advance(self, t: float, dt: float) -> None:
+        """One step from t to t + dt, the rates at t having been evaluated."""
+        p, half = self.particles, self.half
+        half_step(p, self.rates, 0.5 * dt, self.evolves, half)
+        self._place_paddle(half, t + 0.5 * dt)
+        start, index = self._neighbours(half)
+        evaluate_rates(self.physics, half, start, index, self.rates)
+        self.force_evaluations += 1
+        self.finish(p, self.rates, dt, self.evolves, half)
+        self._place_paddle(p, t + dt)
+        self.steps += 1
+        if self.steps % REORDER_INTERVAL == 0:
+            self.reorder()
+
+
+@dataclass
+class RunSummary:
+    """What a run reports in ``summary.json``; ``exit_code`` is the CLI's exit status."""
+
+    data: dict[str, Any]
+    exit_code: int
+    out_dir: Path
+    model: Model | None = field(default=None, repr=False)
+
+
+def make_model(setup: Setup) -> Model:
+    numerics = setup.case.numerics
+    treatment = numerics.density_treatment
+    return Model(
+        make_physics(setup),
+        initial_particles(setup),
+        domain_box(setup),
+        setup.motion,
+        cfl=numerics.cfl,
+        integrator=numerics.integrator,
+        shepard_interval=getattr(treatment, "interval", 0) if treatment.kind == "shepard" else 0,
+        bed_z=float(setup.profile.bed[0, 1]),
+    )
+
+
+def warm_up(setup: Setup) -> float:
+    """Compile (or load from cache) every kernel on a small copy of the scene; returns seconds."""
+    started = time.perf_counter()
+    model = make_model(setup)
+    keep = np.concatenate([np.flatnonzero(model.particles.kind == k)[:30] for k in (0, 1, 2)])
+    model.particles = Particles(*(a[keep] for a in model.particles))
+    model.ids, model.rest_x, model.height = model.ids[keep], model.rest_x[keep], model.height[keep]
+    model.rates = allocate_rates(keep.size)
+    model._refresh_derived()
+    dt = model.rates_and_timestep(0.0)
+    model.advance(0.0, min(dt, 1e-6))
+    model.reorder()
+    return time.perf_counter() - started
+
+
+def _check_state(model: Model, dt: float, dt_floor: float, t: float) -> None:
+    if not math.isfinite(dt) or dt <= 0.0:
+        raise Unstable(f"the timestep became {dt!r} at t = {t:.6g} s (non-finite rates)")
+    if dt < dt_floor:
+        raise Unstable(
+            f"the timestep collapsed to {dt:.3g} s at t = {t:.6g} s (below {dt_floor:.3g} s); "
+            "try a smaller numerics.cfl or a larger fluid.sound_speed_coefficient"
+        )
+
+
+def _lost_particles(model: Model, box: tuple[float, float, float, float]) -> np.ndarray:
+    p = model.particles
+    x_min, x_max, z_min, z_max = box
+    fluid = p.kind == FLUID
+    outside = ~(np.isfinite(p.x) & np.isfinite(p.z))
+    outside |= (p.x < x_min) | (p.x > x_max) | (p.z < z_min) | (p.z > z_max)
+    return model.ids[fluid & outside]
+
+
+def run_setup(
+    setup: Setup,
+    out_dir: str | Path,
+    *,
+    threads: int | None = None,
+    console: Console | None = None,
+    overwrite: bool = False,
+) -> RunSummary:
+    """Run a built case to its duration, writing snapshots and ``summary.json`` into out_dir."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    if threads is not None:
+        numba.set_num_threads(threads)
+    compile_time = warm_up(setup)
+    model = make_model(setup)
+    box = domain_box(setup)
+    case = setup.case
+    duration = case.run.duration
+    snapshot_interval = case.output.snapshot_interval
+    snapshots = PvdCollection(out_dir, overwrite=overwrite)
+    fluid_mass0 = float(model.particles.m[model.particles.kind == FLUID].sum())
+
+    def snapshot(t: float) -> None:
+        p = model.particles
+        equation_of_state(model.physics, p, model.rates)
+        snapshots.add(t, p.x, p.z, p.u, p.w, model.rates.p, p.rho, p.kind)
+
+    t, status, message = 0.0, "completed", ""
+    dt_floor = 1e-4 * setup.dt_estimate
+    next_snapshot = snapshot_interval
+    snapshot(0.0)
+    started = time.perf_counter()
+    progress = _progress(console)
+    task = progress.add_task(case.case.name, total=duration, info="")
+    last_update = 0.0
+    try:
+        with progress:
+            while t < duration - 1e-12 * duration:
+                dt = model.rates_and_timestep(t)
+                _check_state(model, dt, dt_floor, t)
+                dt = land_on(dt, t, min(next_snapshot, duration))
+                model.advance(t, dt)
+                t += dt
+                if t >= next_snapshot - 1e-9 * dt:
+                    t = next_snapshot if abs(t - next_snapshot) < 1e-9 * dt else t
+                    snapshot(t)
+                    next_snapshot += snapshot_interval
+                now = time.perf_counter()
+                if now - last_update > 0.5:
+                    last_update = now
+                    rate = model.steps / max(now - started, 1e-9)
+                    info = f"t={t:.3f} s  dt={dt:.2e} s  {rate:.0f} steps/s"
+                    progress.update(task, completed=t, info=info)
+            progress.update(task, completed=t)
+    except Unstable as error:
+        status, message = "unstable", str(error)
+    except KeyboardInterrupt:
+        status, message = "interrupted", "interrupted by the user"
+    wall_time = time.perf_counter() - started
+    lost = _lost_particles(model, box)
+    n = model.particles.x.size
+    fluid = model.particles.kind == FLUID
+    data = {
+        "status": status,
+        "message": message,
+        "case": case.case.name,
+        "steps": model.steps,
+        "force_evaluations": model.force_evaluations,
+        "simulated_time_s": t,
+        "wall_time_s": wall_time,
+        "compile_time_s": compile_time,
+        "wall_time_per_simulated_s": wall_time / t if t > 0 else None,
+        "particles": setup.lattice.count,
+        "particle_steps_per_s": n * model.steps / wall_time if wall_time > 0 else None,
+        "mean_dt_s": t / model.steps if model.steps else None,
+        "threads": numba.get_num_threads(),
+        "particle_spacing_m": setup.dx,
+        "smoothing_length_m": setup.h,
+        "sound_speed_m_s": setup.c0,
+        "balance": {
+            "fluid_particles_initial": int(setup.lattice.count["fluid"]),
+            "fluid_particles_final": int(np.count_nonzero(fluid)),
+            "particles_lost": int(lost.size),
+            "lost_ids": lost[:100].tolist(),
+            "fluid_mass_initial_kg_per_m": fluid_mass0,
+            "fluid_mass_final_kg_per_m": float(model.particles.m[fluid].sum()),
+            "fluid_mass_in_domain_kg_per_m": float(
+                model.particles.m[fluid].sum() - model.particles.m[0] * lost.size
+            ),
+        },
+        "snapshots": len(snapshots.entries),
+        "case_file": setup.source,
+        "inputs": setup.case.model_dump(mode="json", exclude_none=True),
+    }
+    write_json(out_dir / "summary.json", data)
+    exit_code = EXIT_OK if status == "completed" else EXIT_UNSTABLE
+    if console is not None:
+        _print_summary(console, data)
+    return RunSummary(data, exit_code, out_dir, model)
+
+
+def _progress(console: Console | None) -> Progress:
+    return Progress(
+        TextColumn("[bold]{task.description}"),
+        BarColumn(),
+        TextColumn("{task.percentage:>5.1f}%"),
+        TextColumn("{task.fields[info]}"),
+        TimeRemainingColumn(),
+        console=console or Console(quiet=True),
+        disable=console is None,
+    )
+
+
+def _print_summary(console: Console, data: dict[str, Any]) -> None:
+    style = "green" if data["status"] == "completed" else "bold red"
+    console.print(
+        f"[{style}]{data['status']}[/]: {data['message']}"
+        if data["message"]
+        else f"[{style}]{data['status']}[/]"
+    )
+    rate = data["particle_steps_per_s"] or 0.0
+    console.print(
+        f"{data['steps']:,} steps to t = {data['simulated_time_s']:.4g} s in "
+        f"{data['wall_time_s']:.1f} s (+{data['compile_time_s']:.1f} s compile), "
+        f"{rate / 1e6:.2f} M particle-steps/s; particles lost: "
+        f"{data['balance']['particles_lost']}",
+        highlight=False,
+    )

@@ -1,0 +1,330 @@
+"""Cell-linked-list neighbour search in 2D (Hockney & Eastwood 1988; Dominguez et al. 2011).
+
+Particles are binned into square cells of side ``cell_size >= radius``, so every neighbour of a
+particle lies in the 3x3 block of cells around its own. A stable counting sort by cell gives the
+particles of each cell as one contiguous run; the search then scans those runs.
+
+Cells are numbered column by column, ``cell = ix * n_z + iz``: a flume is long in x and shallow
+in z, so the three cells of one column of the 3x3 block are consecutive, their particles form a
+single contiguous run in sorted order, and the block is three short runs close together in
+memory.
+
+The neighbour list is returned in CSR form ``(start, index)``: the neighbours of particle i are
+``index[start[i]:start[i + 1]]``, ordered by cell and, within a cell, by particle number. It is
+built by a parallel count pass and a parallel fill pass over particles, each particle handled by
+one thread alone, so the result is the same for any number of threads.
+
+References
+----------
+Hockney, R. W. & Eastwood, J. W. (1988). Computer Simulation Using Particles. Adam Hilger.
+Dominguez, J. M., Crespo, A. J. C., Gomez-Gesteira, M. & Marongiu, J. C. (2011). Neighbour lists
+in smoothed particle hydrodynamics. International Journal for Numerical Methods in Fluids 67,
+2026-2042.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit, prange
+
+__all__ = [
+    "CellGrid",
+    "build_neighbour_list",
+    "cell_indices",
+    "cell_order",
+    "make_cell_grid",
+]
+
+# A grid this large means a cell size far too small for the box (or a runaway box): refuse it
+# rather than allocate gigabytes of cell counters.
+_MAX_CELLS = 100_000_000
+
+
+class CellGrid(NamedTuple):
+    """Uniform grid of square cells for the cell-linked list.
+
+    Cell (ix, iz), 0 <= ix < n_x, 0 <= iz < n_z, covers
+    [x_min + ix c, x_min + (ix + 1) c) x [z_min + iz c, z_min + (iz + 1) c), c = cell_size, and has
+    flat index ``ix * n_z + iz``. A position outside the grid is clamped into the nearest edge
+    cell, so runaway particles (reported by the stability monitor) never index out of bounds.
+
+    Attributes
+    ----------
+    x_min, z_min : float
+        Lower-left corner of the grid [m] (one cell below the box given to
+        :func:`make_cell_grid`).
+    cell_size : float
+        Side of a cell [m]; must be >= the search radius.
+    n_x, n_z : int
+        Number of cells along x and z.
+    """
+
+    x_min: float
+    z_min: float
+    cell_size: float
+    n_x: int
+    n_z: int
+
+
+def make_cell_grid(
+    x_min: float, x_max: float, z_min: float, z_max: float, cell_size: float
+) -> CellGrid:
+    """Grid of cells of side ``cell_size`` covering the box with a margin of one cell around it.
+
+    Parameters
+    ----------
+    x_min, x_max, z_min, z_max : float
+        Box that the particles are expected to stay in [m].
+    cell_size : float
+        Side of a cell [m], > 0; use the kernel support radius 2h (or more).
+
+    Returns
+    -------
+    CellGrid
+        Cells 1 .. n_x - 2 (1 .. n_z - 2) cover the box; cells 0 and n_x - 1 (0, n_z - 1) are the
+        margin.
+
+    Raises
+    ------
+    ValueError
+        For non-finite bounds, x_max < x_min or z_max < z_min, a non-positive cell size, or a
+        grid of more than 1e8 cells.
+    """
+    bounds = (x_min, x_max, z_min, z_max, cell_size)
+    if not all(math.isfinite(b) for b in bounds):
+        raise ValueError(f"cell grid bounds and cell_size must be finite, got {bounds}")
+    if cell_size <= 0.0:
+        raise ValueError(f"cell_size must be > 0, got {cell_size}")
+    if x_max < x_min or z_max < z_min:
+        raise ValueError(f"inverted box: x in [{x_min}, {x_max}], z in [{z_min}, {z_max}]")
+    # floor(L/c) + 1 cells reach past the far side of the box; one more on each side is the margin
+    cells_x = (x_max - x_min) / cell_size
+    cells_z = (z_max - z_min) / cell_size
+    if (cells_x + 3.0) * (cells_z + 3.0) > _MAX_CELLS:  # checked before floor() can overflow
+        raise ValueError(
+            f"cell grid of about {cells_x + 3.0:.3g} x {cells_z + 3.0:.3g} cells is too large; "
+            f"is cell_size = {cell_size} right?"
+        )
+    n_x = math.floor(cells_x) + 3
+    n_z = math.floor(cells_z) + 3
+    return CellGrid(
+        x_min=float(x_min - cell_size),
+        z_min=float(z_min - cell_size),
+        cell_size=float(cell_size),
+        n_x=n_x,
+        n_z=n_z,
+    )
+
+
+@njit(cache=True)
+def _clamped_floor(s: float, n: int) -> int:
+    """floor(s) clamped to [0, n - 1]; +inf goes to n - 1, -inf and NaN to 0."""
+    if s >= n - 1:
+        return n - 1
+    if s >= 0.0:
+        return int(s)  # truncation is floor for s >= 0
+    return 0
+
+
+@njit(cache=True)
+def _cell_of(grid: CellGrid, x: float, z: float) -> int:
+    """Flat index of the cell holding (x, z), clamped into the grid."""
+    ix = _clamped_floor((x - grid.x_min) / grid.cell_size, grid.n_x)
+    iz = _clamped_floor((z - grid.z_min) / grid.cell_size, grid.n_z)
+    return ix * grid.n_z + iz
+
+
+@njit(cache=True)
+def _check_positions(x: np.ndarray, z: np.ndarray) -> None:
+    if x.ndim != 1 or x.shape != z.shape:
+        raise ValueError("x and z must be 1D arrays of the same length")
+
+
+@njit(cache=True)
+def cell_indices(grid: CellGrid, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Flat cell index ``ix * n_z + iz`` of each particle (int64), clamped into the grid."""
+    _check_positions(x, z)
+    cells = np.empty(x.size, dtype=np.int64)
+    for i in range(x.size):
+        cells[i] = _cell_of(grid, x[i], z[i])
+    return cells
+
+
+@njit(cache=True)
+def _counting_sort(cells: np.ndarray, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
+    """Stable counting sort of particles by cell.
+
+    Returns ``(cell_start, order)``: ``order`` lists the particles cell by cell (ascending
+    particle number within a cell) and the particles of cell c are
+    ``order[cell_start[c]:cell_start[c + 1]]``.
+    """
+    cell_start = np.zeros(n_cells + 1, dtype=np.int64)
+    for i in range(cells.size):
+        cell_start[cells[i] + 1] += 1
+    for c in range(n_cells):
+        cell_start[c + 1] += cell_start[c]
+    next_slot = cell_start[:-1].copy()
+    order = np.empty(cells.size, dtype=np.int64)
+    for i in range(cells.size):
+        c = cells[i]
+        order[next_slot[c]] = i
+        next_slot[c] += 1
+    return cell_start, order
+
+
+@njit(cache=True)
+def cell_order(grid: CellGrid, x: np.ndarray, z: np.ndarray) -> np.ndarray:
+    """Permutation that sorts the particles by cell (stable counting sort).
+
+    Parameters
+    ----------
+    grid : CellGrid
+        The cell grid.
+    x, z : numpy.ndarray
+        Particle positions [m], 1D float arrays of equal length.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``order`` (int64) such that ``cell_indices(grid, x, z)[order]`` is non-decreasing and
+        particles of one cell keep their relative order. Apply it as ``a = a[order]`` to every
+        particle array, so particles near in space are near in memory.
+    """
+    cells = cell_indices(grid, x, z)
+    return _counting_sort(cells, grid.n_x * grid.n_z)[1]
+
+
+@njit(cache=True)
+def _stencil(k, sorted_cells, n_x, n_z):
+    """Column range ``[jx_first, jx_last)`` and cell rows ``[z_lo, z_hi]`` of the 3x3 block
+    around the cell of the particle at sorted position k, cut at the grid edges."""
+    ix = sorted_cells[k] // n_z
+    iz = sorted_cells[k] - ix * n_z
+    return max(ix - 1, 0), min(ix + 2, n_x), max(iz - 1, 0), min(iz + 1, n_z - 1)
+
+
+@njit(cache=True)
+def _is_neighbour(xk, zk, xm, zm, r2, k, m):
+    """The one neighbour test of the count and the fill pass, so that they can never disagree."""
+    dx = xk - xm
+    dz = zk - zm
+    return (dx * dx + dz * dz < r2) & (m != k)
+
+
+@njit(cache=True)
+def _count_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2):
+    """Number of neighbours of the particle at sorted position k."""
+    jx_first, jx_last, z_lo, z_hi = _stencil(k, sorted_cells, n_x, n_z)
+    xk = xs[k]
+    zk = zs[k]
+    count = 0
+    for jx in range(jx_first, jx_last):
+        # the three cells of column jx are consecutive, so their particles are one run
+        for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
+            # branch-free sum: the compiler can keep the loop free of jumps
+            count += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
+    return count
+
+
+@njit(cache=True)
+def _fill_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, index, first, end):
+    """Store the particle numbers of the neighbours of sorted position k in ``index[first:end]``.
+
+    ``end - first`` is the count of :func:`_count_neighbours`. Every candidate is written at the
+    next free slot, which only advances for a neighbour: no data-dependent branch to mispredict.
+    Writing stops once the slots are full, so nothing lands in another particle's slots.
+    """
+    if first == end:
+        return
+    jx_first, jx_last, z_lo, z_hi = _stencil(k, sorted_cells, n_x, n_z)
+    xk = xs[k]
+    zk = zs[k]
+    slot = first
+    for jx in range(jx_first, jx_last):
+        for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
+            index[slot] = order[m]
+            slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
+            if slot == end:
+                return
+
+
+@njit(parallel=True, cache=True)
+def build_neighbour_list(
+    grid: CellGrid, x: np.ndarray, z: np.ndarray, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """CSR list of all pairs closer than ``radius``, by cell-linked list.
+
+    Particle j != i is a neighbour of i when ``(x_i - x_j)^2 + (z_i - z_j)^2 < radius^2``; the
+    relation is symmetric. Positions outside the grid are clamped into edge cells (still found
+    correctly); NaN positions have no neighbours and are nobody's neighbour.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        Cell grid with ``grid.cell_size >= radius``.
+    x, z : numpy.ndarray
+        Particle positions [m], 1D float arrays of equal length n.
+    radius : float
+        Search radius [m], usually the kernel support radius 2h.
+
+    Returns
+    -------
+    start : numpy.ndarray
+        int64, n + 1 entries, ``start[0] = 0``.
+    index : numpy.ndarray
+        int32, ``start[n]`` entries: the neighbours of particle i are
+        ``index[start[i]:start[i + 1]]``, in a deterministic order (by cell, then by particle
+        number) independent of the number of threads.
+
+    Raises
+    ------
+    ValueError
+        If ``grid.cell_size < radius`` (the 3x3 block would miss neighbours) or x, z mismatch.
+    """
+    if not grid.cell_size >= radius:
+        raise ValueError(
+            "build_neighbour_list: grid.cell_size must be >= radius (the search scans only the "
+            "3x3 block of cells); got (cell_size, radius) =",
+            grid.cell_size,
+            radius,
+        )
+    _check_positions(x, z)
+    n = x.size
+    n_x = grid.n_x
+    n_z = grid.n_z
+
+    cells = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        cells[i] = _cell_of(grid, x[i], z[i])
+    cell_start, order = _counting_sort(cells, n_x * n_z)
+
+    # sorted copies: the scans then read each cell's particles contiguously
+    xs = np.empty(n)
+    zs = np.empty(n)
+    sorted_cells = np.empty(n, dtype=np.int64)
+    for k in prange(n):
+        i = order[k]
+        xs[k] = x[i]
+        zs[k] = z[i]
+        sorted_cells[k] = cells[i]
+
+    r2 = radius * radius
+    counts = np.empty(n, dtype=np.int64)
+    for k in prange(n):
+        counts[order[k]] = _count_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2)
+
+    start = np.empty(n + 1, dtype=np.int64)
+    start[0] = 0
+    for i in range(n):
+        start[i + 1] = start[i] + counts[i]
+
+    index = np.empty(start[n], dtype=np.int32)
+    for k in prange(n):
+        i = order[k]
+        _fill_neighbours(
+            k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, index, start[i], start[i + 1]
+        )
+    return start, index

@@ -1,0 +1,101 @@
+"""Time integrators: Monaghan's predictor-corrector and a symplectic position-Verlet scheme.
+
+Both evaluate the rates twice per step: at the start state n and at the half step. The update
+kernels below act on fluid particles (positions, velocities, density) and on any particle whose
+density evolves (dynamic walls); walls and the paddle get their motion from the wavemaker.
+
+The arrays are taken out of their tuples one assignment each before each parallel loop: numba
+0.68 drops the writes of a ``prange`` body that go through a tuple attribute, or through names
+bound by one tuple-unpacking assignment (tests/unit/test_integrators.py guards this).
+"""
+
+from __future__ import annotations
+
+from numba import njit, prange
+
+FLUID = 0
+
+
+@njit(parallel=True, cache=True)
+def half_step(old, rates, half_dt, evolves, new) -> None:
+    """phi* = phi^n + dt/2 dphi/dt (positions with v^n): the predictor of both schemes."""
+    x = old.x
+    z = old.z
+    u = old.u
+    w = old.w
+    rho = old.rho
+    kind = old.kind
+    ax = rates.ax
+    az = rates.az
+    drho = rates.drho
+    x1 = new.x
+    z1 = new.z
+    u1 = new.u
+    w1 = new.w
+    rho1 = new.rho
+    for i in prange(x.size):
+        if kind[i] == FLUID:
+            x1[i] = x[i] + half_dt * u[i]
+            z1[i] = z[i] + half_dt * w[i]
+            u1[i] = u[i] + half_dt * ax[i]
+            w1[i] = w[i] + half_dt * az[i]
+        if evolves[i]:
+            rho1[i] = rho[i] + half_dt * drho[i]
+
+
+@njit(parallel=True, cache=True)
+def predictor_corrector_finish(old, rates, dt, evolves, half) -> None:
+    """Corrector v^1/2 = v^n + dt/2 F*, rho^1/2 = rho^n + dt/2 D*, r^1/2 = r^n + dt/2 v^1/2,
+    then phi^(n+1) = 2 phi^1/2 - phi^n (Monaghan 1989). Writes phi^(n+1) into ``old``."""
+    x = old.x
+    z = old.z
+    u = old.u
+    w = old.w
+    rho = old.rho
+    kind = old.kind
+    ax = rates.ax
+    az = rates.az
+    drho = rates.drho
+    half_dt = 0.5 * dt
+    for i in prange(x.size):
+        if kind[i] == FLUID:
+            u_half = u[i] + half_dt * ax[i]
+            w_half = w[i] + half_dt * az[i]
+            # 2 r^1/2 - r^n = r^n + dt v^1/2, 2 v^1/2 - v^n = v^n + dt F*
+            x[i] = x[i] + dt * u_half
+            z[i] = z[i] + dt * w_half
+            u[i] = 2.0 * u_half - u[i]
+            w[i] = 2.0 * w_half - w[i]
+        if evolves[i]:
+            rho[i] = rho[i] + dt * drho[i]
+
+
+@njit(parallel=True, cache=True)
+def symplectic_finish(old, rates, dt, evolves, half) -> None:
+    """v^(n+1) = v^n + dt F^1/2, r^(n+1) = r^1/2 + dt/2 v^(n+1), rho^(n+1) = rho^n + dt D^1/2
+    (position Verlet, as in DualSPHysics). Writes the new state into ``old``."""
+    x = old.x
+    z = old.z
+    u = old.u
+    w = old.w
+    rho = old.rho
+    kind = old.kind
+    ax = rates.ax
+    az = rates.az
+    drho = rates.drho
+    x_half = half.x
+    z_half = half.z
+    for i in prange(x.size):
+        if kind[i] == FLUID:
+            u[i] = u[i] + dt * ax[i]
+            w[i] = w[i] + dt * az[i]
+            x[i] = x_half[i] + 0.5 * dt * u[i]
+            z[i] = z_half[i] + 0.5 * dt * w[i]
+        if evolves[i]:
+            rho[i] = rho[i] + dt * drho[i]
+
+
+INTEGRATORS = {
+    "predictor_corrector": predictor_corrector_finish,
+    "symplectic": symplectic_finish,
+}
