@@ -111,6 +111,7 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
         moving_paddle=not isinstance(case.wavemaker, NoWavemaker),
         paddle_travel=_paddle_travel(motion, profile, h),
         wall_layers=_wall_layers(case, h, dx),
+        wall_set_back=_wall_set_back(case, dx),
     )
     if lattice.count["fluid"] == 0:
         raise CaseError(
@@ -159,15 +160,25 @@ def _geometry_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[
     dx = case.numerics.particle_spacing
     x_lo, x_hi = profile.water_x_range
     if x_hi <= x_lo or H_ref <= 0.0:
-        value = case.flume.water_extent or case.flume.water_depth
-        key = "flume.water_extent" if case.flume.water_extent else "flume.water_depth"
-        problems.append(Problem(key, value, "no water: the water region is empty"))
+        extent = case.flume.water_extent
+        if extent is not None and not (
+            extent[0] < extent[1] and extent[0] < profile.x_end and extent[1] > profile.x_start
+        ):
+            flume = f"{profile.x_start:.4g} .. {profile.x_end:.4g} m"
+            allowed = f"no water: give [lo, hi], lo < hi, that overlaps the flume {flume}"
+            problems.append(Problem("flume.water_extent", extent, allowed))
+        else:  # the bed itself leaves no room: no length, or above still water at the paddle
+            allowed = "no water: the flume has no length or its bed rises above still water at once"
+            problems.append(Problem("flume.shape", case.flume.shape.model_dump(), allowed))
         return problems
     if H_ref / dx < MIN_PARTICLES_OVER_DEPTH:
         allowed = (
             f"at most {H_ref / MIN_PARTICLES_OVER_DEPTH:.4g} m so that the deepest water "
             f"({H_ref:.4g} m) holds {MIN_PARTICLES_OVER_DEPTH} particles"
         )
+        problems.append(Problem("numerics.particle_spacing", dx, allowed))
+    elif x_hi - x_lo < dx:
+        allowed = f"at most {x_hi - x_lo:.4g} m so that a particle fits the water's length"
         problems.append(Problem("numerics.particle_spacing", dx, allowed))
     if profile.wall_top <= profile.still_water_level:
         problems.append(
@@ -291,10 +302,17 @@ def _paddle_travel(motion: Any, profile: FlumeProfile, h: float) -> float:
     return excursion + 2.0 * h
 
 
+def _wall_set_back(case: Case, dx: float) -> float:
+    """Dynamic wall particles sit dx/2 behind the solid surface, so the lattice runs on
+    unbroken through the wall (fluid-wall spacing = fluid-fluid spacing) and a fluid at rest
+    starts in equilibrium. Repulsive wall particles sit on the surface (SPHysics)."""
+    return 0.5 * dx if isinstance(case.walls, DynamicWalls) else 0.0
+
+
 def _wall_layers(case: Case, h: float, dx: float) -> int:
     walls = case.walls
     if isinstance(walls, DynamicWalls):
-        return walls.layers or math.ceil(2.0 * h / dx)
+        return walls.layers or math.ceil(2.0 * h / dx - 1e-9)
     return 1
 
 
@@ -327,7 +345,9 @@ def make_physics(setup: Setup) -> Physics:
     treatment = case.numerics.density_treatment
     diffusion: Any = density_terms.NoDensityDiffusion()
     if isinstance(treatment, schema.DeltaSPH):
-        diffusion = density_terms.DeltaSPH(treatment.delta, h, setup.c0)
+        diffusion = density_terms.DeltaSPH(
+            treatment.delta, h, setup.c0, setup.rho0 * setup.g / setup.c0**2
+        )
     return Physics(
         kernel=make_kernel(case.numerics.kernel, h),
         eos=make_tait_eos(setup.rho0, setup.c0, setup.gamma),

@@ -120,14 +120,24 @@ def run(
     out_dir: Annotated[Path, typer.Option("--out", help="Output folder.")],
     overrides: SetOption = None,
     threads: Annotated[
-        int | None, typer.Option(help="Worker threads (default: all cores).")
+        int | None, typer.Option(help="Worker threads (default: all cores).", min=1)
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option(help="Replace the outputs of an earlier run in the folder.")
+    ] = False,
 ) -> None:
     """Run a case and write snapshots, series and summary.json into the output folder."""
-    from sphflume.simulation import run_setup
+    from sphflume.simulation import holds_run, run_setup
 
     setup = _load_setup(case_path, overrides)
-    summary = run_setup(setup, out_dir, threads=threads, console=out)
+    if holds_run(out_dir) and not overwrite:
+        err.print(
+            f"error: {out_dir} already holds a run; choose another --out or add --overwrite",
+            markup=False,
+            highlight=False,
+        )
+        raise typer.Exit(EXIT_INVALID_CASE)
+    summary = run_setup(setup, out_dir, threads=threads, console=out, overwrite=overwrite)
     raise typer.Exit(summary.exit_code)
 
 

@@ -127,12 +127,12 @@ class Model:
     def advance(self, t: float, dt: float) -> None:
         """One step from t to t + dt, the rates at t having been evaluated."""
         p, half = self.particles, self.half
-        half_step(p, self.rates, 0.5 * dt, self.evolves, half)
+        half_step(p, self.rates, 0.5 * dt, self.evolves, self.physics.eos.rho0, half)
         self._place_paddle(half, t + 0.5 * dt)
         start, index = self._neighbours(half)
         evaluate_rates(self.physics, half, start, index, self.rates)
         self.force_evaluations += 1
-        self.finish(p, self.rates, dt, self.evolves, half)
+        self.finish(p, self.rates, dt, self.evolves, self.physics.eos.rho0, half)
         self._place_paddle(p, t + dt)
         self.steps += 1
         if self.steps % REORDER_INTERVAL == 0:
@@ -196,6 +196,12 @@ def _lost_particles(model: Model, box: tuple[float, float, float, float]) -> np.
     outside = ~(np.isfinite(p.x) & np.isfinite(p.z))
     outside |= (p.x < x_min) | (p.x > x_max) | (p.z < z_min) | (p.z > z_max)
     return model.ids[fluid & outside]
+
+
+def holds_run(out_dir: str | Path) -> bool:
+    """Whether a folder already holds the outputs of a run."""
+    folder = Path(out_dir)
+    return (folder / "summary.json").exists() or (folder / "particles.pvd").exists()
 
 
 def run_setup(

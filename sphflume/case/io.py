@@ -117,15 +117,18 @@ def set_dotted(source: str, data: dict[str, Any], key: str, value: Any) -> None:
     elif isinstance(node, dict):
         node[last] = value
     else:
-        raise CaseError(source, [Problem(key, value, "the parent key is not a table")])
+        raise CaseError(source, [Problem(".".join(parts[:-1]), node, _NOT_A_TABLE)])
 
 
 def _child(source: str, node: Any, part: str, key: str) -> Any:
     if isinstance(node, list):
         return node[_index(source, node, part, key)]
-    if not isinstance(node, dict):
-        raise CaseError(source, [Problem(key, node, "is not a table, cannot set keys inside it")])
+    if not isinstance(node, dict):  # name the key whose value is not a table: the parent
+        raise CaseError(source, [Problem(key.rpartition(".")[0], node, _NOT_A_TABLE)])
     return node.setdefault(part, {})
+
+
+_NOT_A_TABLE = "is not a table, cannot set keys inside it"
 
 
 def _index(source: str, node: list[Any], part: str, key: str) -> int:

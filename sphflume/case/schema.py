@@ -9,11 +9,15 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
 
-PositiveFloat = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
-NonNegativeFloat = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+# Strict: TOML values are typed, so a number must be written as one (not `true` or "0.1");
+# an int is still a valid float.
+Real = Annotated[float, Strict()]
+Whole = Annotated[int, Strict()]
+PositiveFloat = Annotated[float, Strict(), Field(gt=0.0, allow_inf_nan=False)]
+NonNegativeFloat = Annotated[float, Strict(), Field(ge=0.0, allow_inf_nan=False)]
+FiniteFloat = Annotated[float, Strict(), Field(allow_inf_nan=False)]
 
 
 class Section(BaseModel):
@@ -29,8 +33,8 @@ class CaseInfo(Section):
 
 class Fluid(Section):
     density: PositiveFloat = Field(1000.0, description="Reference density rho0 (kg/m^3).")
-    gamma: float = Field(7.0, ge=1.0, le=10.0, description="Tait exponent gamma (-).")
-    sound_speed_coefficient: float = Field(
+    gamma: Real = Field(7.0, ge=1.0, le=10.0, description="Tait exponent gamma (-).")
+    sound_speed_coefficient: Real = Field(
         10.0,
         ge=1.0,
         le=100.0,
@@ -51,9 +55,9 @@ class BeachStructureShape(Section):
 
     kind: Literal["beach_structure"]
     flat_length: PositiveFloat = Field(description="Length of the flat bed from the paddle (m).")
-    beach_slope: float = Field(gt=0.0, le=1.0, description="Bottom slope rise/run, 0.1 for 1:10.")
+    beach_slope: Real = Field(gt=0.0, le=1.0, description="Bottom slope rise/run, 0.1 for 1:10.")
     toe_depth: NonNegativeFloat = Field(description="Still-water depth at the toe ds (m).")
-    structure_slope: float = Field(
+    structure_slope: Real = Field(
         gt=0.0, le=10.0, description="Structure slope rise/run, 1/3 for 1:3, 1.5 for 2:3."
     )
     crest_freeboard: PositiveFloat = Field(description="Crest level above still water Rc (m).")
@@ -106,7 +110,7 @@ class Flume(Section):
 
 class ArtificialViscosity(Section):
     kind: Literal["artificial"]
-    alpha: float = Field(0.01, ge=0.0, le=1.0, description="Monaghan's alpha (-).")
+    alpha: Real = Field(0.01, ge=0.0, le=1.0, description="Monaghan's alpha (-).")
 
 
 class LaminarViscosity(Section):
@@ -115,8 +119,8 @@ class LaminarViscosity(Section):
 
 class LaminarSPSViscosity(Section):
     kind: Literal["laminar_sps"]
-    smagorinsky_constant: float = Field(0.12, gt=0.0, le=1.0, description="C_s (-).")
-    isotropic_constant: float = Field(0.0066, ge=0.0, le=1.0, description="C_I (-).")
+    smagorinsky_constant: Real = Field(0.12, gt=0.0, le=1.0, description="C_s (-).")
+    isotropic_constant: Real = Field(0.0066, ge=0.0, le=1.0, description="C_I (-).")
 
 
 class NoViscosity(Section):
@@ -131,12 +135,12 @@ Viscosity = Annotated[
 
 class ShepardFilter(Section):
     kind: Literal["shepard"]
-    interval: int = Field(30, ge=1, le=10000, description="Re-initialise density every N steps.")
+    interval: Whole = Field(30, ge=1, le=10000, description="Re-initialise density every N steps.")
 
 
 class DeltaSPH(Section):
     kind: Literal["delta_sph"]
-    delta: float = Field(0.1, gt=0.0, le=1.0, description="Density diffusion coefficient (-).")
+    delta: Real = Field(0.1, gt=0.0, le=1.0, description="Density diffusion coefficient (-).")
 
 
 class NoDensityTreatment(Section):
@@ -150,7 +154,7 @@ DensityTreatment = Annotated[
 
 class Numerics(Section):
     particle_spacing: PositiveFloat = Field(description="Initial particle spacing dx (m).")
-    smoothing_ratio: float = Field(
+    smoothing_ratio: Real = Field(
         1.3, ge=1.0, le=2.5, description="h/dx; SPHysics uses 0.92*sqrt(2) = 1.30 (-)."
     )
     kernel: Literal["quadratic", "cubic_spline", "wendland_c2"] = Field(
@@ -159,7 +163,7 @@ class Numerics(Section):
     integrator: Literal["predictor_corrector", "symplectic"] = Field(
         "predictor_corrector", description="Time integration scheme."
     )
-    cfl: float = Field(0.2, gt=0.0, le=5.0, description="Courant number of the Monaghan-Kos step.")
+    cfl: Real = Field(0.2, gt=0.0, le=5.0, description="Courant number of the Monaghan-Kos step.")
     density_treatment: DensityTreatment = Field(
         default_factory=lambda: ShepardFilter(kind="shepard"),
         description="Shepard filter every N steps, delta-SPH diffusion, or none.",
@@ -172,7 +176,7 @@ class RepulsiveWalls(Section):
 
 class DynamicWalls(Section):
     kind: Literal["dynamic"]
-    layers: int | None = Field(
+    layers: Whole | None = Field(
         None, ge=1, le=6, description="Wall particle layers; default: enough to cover 2h."
     )
 
@@ -186,7 +190,7 @@ class NoWavemaker(Section):
 
 class _PaddleWaves(Section):
     period: PositiveFloat = Field(description="Wave period T (s).")
-    ramp_periods: float = Field(
+    ramp_periods: Real = Field(
         2.0, ge=0.0, le=20.0, description="Length of the smooth start of the motion, in periods."
     )
 
@@ -230,8 +234,8 @@ class Overtopping(Section):
     x: FiniteFloat | None = Field(
         None, description="x of the overtopping line (m); default: the seaward edge of the crest."
     )
-    first_wave: int = Field(2, ge=1, le=1000, description="First wave of the averaging window.")
-    last_wave: int = Field(6, ge=2, le=1000, description="Last wave of the averaging window.")
+    first_wave: Whole = Field(2, ge=1, le=1000, description="First wave of the averaging window.")
+    last_wave: Whole = Field(6, ge=2, le=1000, description="Last wave of the averaging window.")
 
     @model_validator(mode="after")
     def _window_order(self) -> Overtopping:

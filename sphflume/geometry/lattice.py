@@ -135,14 +135,15 @@ def fluid_lattice(profile: FlumeProfile, lines: list[WallLine], dx: float) -> np
 
 
 def wall_particles(
-    lines: list[WallLine], spacing: float, layers: int
+    lines: list[WallLine], spacing: float, layers: int, set_back: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Wall particles along each line; extra layers are stacked outwards, one spacing apart."""
+    """Wall particles along each line, ``set_back`` behind it; extra layers are stacked
+    outwards, one spacing apart."""
     positions, normals, kinds, layer_ids = [], [], [], []
     for line in lines:
         points, line_normals = sample_polyline(line.points, spacing)
         for layer in range(layers):
-            positions.append(points - layer * spacing * line_normals)
+            positions.append(points - (set_back + layer * spacing) * line_normals)
             normals.append(line_normals)
             kinds.append(np.full(len(points), line.kind, dtype=np.int8))
             layer_ids.append(np.full(len(points), layer, dtype=np.int8))
@@ -161,11 +162,12 @@ def build_lattice(
     moving_paddle: bool,
     paddle_travel: float = 0.0,
     wall_layers: int = 1,
+    wall_set_back: float = 0.0,
 ) -> Lattice:
     """The initial particles of a flume: fluid lattice plus wall (and paddle) particles."""
     lines = wall_lines(profile, moving_paddle, paddle_travel)
     fluid = fluid_lattice(profile, lines, dx)
-    walls, normals, kinds, layers = wall_particles(lines, dx, wall_layers)
+    walls, normals, kinds, layers = wall_particles(lines, dx, wall_layers, wall_set_back)
     n_fluid = len(fluid)
     return Lattice(
         x=np.concatenate([fluid[:, 0], walls[:, 0]]),

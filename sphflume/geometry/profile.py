@@ -81,7 +81,7 @@ def beach_structure_points(
     """
     toe_z = water_depth - shape.toe_depth
     if toe_z < 0.0:
-        raise ValueError("toe_depth is larger than the water depth")
+        raise ValueError(f"toe_depth must be at most the water depth {water_depth:.4g} m")
     x_beach = shape.flat_length
     x_toe = x_beach + toe_z / shape.beach_slope
     crest_z = water_depth + shape.crest_freeboard

@@ -25,18 +25,14 @@ write) with a ``<FieldData>`` block that VTK's ``vtkXMLUnstructuredGridReader`` 
 
 * ``TimeValue`` (Float64, 1 tuple): simulated time in seconds. ParaView uses this name as the
   time of a file opened on its own.
-* ``units`` (String array): one ``"<array>=<unit>"`` entry per array, e.g. ``"pressure=Pa"``,
-  including ``Points=m`` and ``TimeValue=s``. An extra array without a declared unit is listed
-  with an empty unit (``"name="``). Read it back as
-  ``dict(entry.split("=", 1) for entry in units)``.
-* ``kind_codes`` (String array): ``"0=fluid"``, ``"1=wall"``, ``"2=paddle"``.
+* every array with a known unit (``Points`` m, ``velocity`` m/s, ``pressure`` Pa, ``density``
+  kg/m^3) carries VTK's per-array ``UNITS_LABEL`` information key (``<InformationKey
+  name="UNITS_LABEL" location="vtkDataArray">``), read back with
+  ``array.GetInformation().Get(vtkDataArray.UNITS_LABEL())``.
 
-String arrays are written in VTK's ASCII string encoding (each string's UTF-8 bytes as decimal
-numbers, each string ended by a 0), the form VTK's own writer uses. In addition every array with
-a known unit carries VTK's per-array ``UNITS_LABEL`` information key (``<InformationKey
-name="UNITS_LABEL" location="vtkDataArray">``), so the unit also travels with the array itself:
-``array.GetInformation().Get(vtkDataArray.UNITS_LABEL())`` after reading. The field data
-``units`` array is the primary record; it is what ParaView's spreadsheet view shows.
+String field data (a ``units`` table) would be the more visible record, but meshio's own reader
+rejects String arrays, and users read these files with meshio as well as with ParaView.
+``kind`` codes: 0 = fluid, 1 = wall, 2 = paddle.
 """
 
 from __future__ import annotations
@@ -134,21 +130,8 @@ def _extra_array(name: str, values: ArrayLike, n: int) -> np.ndarray:
     return np.ascontiguousarray(array)
 
 
-def _string_array_xml(name: str, strings: list[str]) -> str:
-    """One VTK XML ``String`` array in ASCII form: UTF-8 bytes as numbers, 0 after each string."""
-    codes = []
-    for text in strings:
-        codes.extend(str(byte) for byte in text.encode("utf-8"))
-        codes.append("0")
-    return (
-        f'<Array type="String" Name={quoteattr(name)} NumberOfTuples="{len(strings)}" '
-        f'format="ascii">{" ".join(codes)}</Array>'
-    )
-
-
 def _field_data_xml(time: float, units: Mapping[str, str]) -> str:
-    """The ``<FieldData>`` block: TimeValue, units and kind codes."""
-    kind_names = sorted(PARTICLE_KINDS, key=PARTICLE_KINDS.__getitem__)
+    """The ``<FieldData>`` block: the simulated time as ``TimeValue``."""
     return "".join(
         [
             "<FieldData>",

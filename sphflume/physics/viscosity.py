@@ -28,7 +28,10 @@ class ArtificialViscosity(NamedTuple):
 
 
 class LaminarViscosity(NamedTuple):
-    """Lo & Shao (2002): sum_b m_b 4 nu0 r_ab . grad_a W_ab / ((rho_a + rho_b)(r_ab^2 + eta^2)) v_ab."""
+    """Lo & Shao (2002) laminar viscosity:
+
+    sum_b m_b 4 nu0 r_ab . grad_a W_ab / ((rho_a + rho_b)(r_ab^2 + eta^2)) v_ab.
+    """
 
     nu0: float
     eta2: float

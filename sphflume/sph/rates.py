@@ -185,7 +185,12 @@ def _momentum_continuity_i(pass_, physics, particles, start, index, rates, i):
                 rho_j = rho[j]
                 vr = du * dx + dw * dz
                 drho += m[j] * vr * F
-                drho += density_diffusion(physics.diffusion, rho_i, rho_j, r2, F, m[j] / rho_j)
+                if moves and kind[j] == FLUID:
+                    # fluid-fluid only: a wall's density continues the hydrostatic profile
+                    # below the bed, which diffusion would smear into the fluid
+                    drho += density_diffusion(
+                        physics.diffusion, rho_i, rho_j, dz, F, m[j] / rho_j
+                    )
                 mu_max = max(mu_max, abs(physics.h * vr / (r2 + physics.eta2)))
                 if moves:
                     pressure_ij = m[j] * (p_i + p[j] / (rho_j * rho_j)) * F
@@ -226,9 +231,11 @@ def _momentum_continuity_i(pass_, physics, particles, start, index, rates, i):
 
 @particle_pass.implements(ShepardPass)
 def _shepard_density_i(pass_, physics, particles, start, index, rates, i):
-    """Shepard filter: rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij, j including i."""
+    """Shepard filter of fluid densities: rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij, j
+    including i. Wall densities are left to continuity: averaging them with the fluid's would
+    lower the pressure that holds the fluid back."""
     x, z, rho, m, kind = particles.x, particles.z, particles.rho, particles.m, particles.kind
-    if not evolves_density(physics.walls, kind[i]):
+    if kind[i] != FLUID:
         rates.rho_filtered[i] = rho[i]
         return
     w0 = kernel_value(physics.kernel, 0.0)

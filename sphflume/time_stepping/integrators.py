@@ -16,8 +16,17 @@ from numba import njit, prange
 FLUID = 0
 
 
+@njit(cache=True, inline="always")
+def _clamp_wall(rho, kind, wall_rho_min):
+    """A wall particle's density never drops below rho0: a wall in tension would suck fluid in
+    (the boundary density floor of DualSPHysics's dynamic boundaries)."""
+    if kind != FLUID and rho < wall_rho_min:
+        return wall_rho_min
+    return rho
+
+
 @njit(parallel=True, cache=True)
-def half_step(old, rates, half_dt, evolves, new) -> None:
+def half_step(old, rates, half_dt, evolves, wall_rho_min, new) -> None:
     """phi* = phi^n + dt/2 dphi/dt (positions with v^n): the predictor of both schemes."""
     x = old.x
     z = old.z
@@ -40,11 +49,11 @@ def half_step(old, rates, half_dt, evolves, new) -> None:
             u1[i] = u[i] + half_dt * ax[i]
             w1[i] = w[i] + half_dt * az[i]
         if evolves[i]:
-            rho1[i] = rho[i] + half_dt * drho[i]
+            rho1[i] = _clamp_wall(rho[i] + half_dt * drho[i], kind[i], wall_rho_min)
 
 
 @njit(parallel=True, cache=True)
-def predictor_corrector_finish(old, rates, dt, evolves, half) -> None:
+def predictor_corrector_finish(old, rates, dt, evolves, wall_rho_min, half) -> None:
     """Corrector v^1/2 = v^n + dt/2 F*, rho^1/2 = rho^n + dt/2 D*, r^1/2 = r^n + dt/2 v^1/2,
     then phi^(n+1) = 2 phi^1/2 - phi^n (Monaghan 1989). Writes phi^(n+1) into ``old``."""
     x = old.x
@@ -67,11 +76,11 @@ def predictor_corrector_finish(old, rates, dt, evolves, half) -> None:
             u[i] = 2.0 * u_half - u[i]
             w[i] = 2.0 * w_half - w[i]
         if evolves[i]:
-            rho[i] = rho[i] + dt * drho[i]
+            rho[i] = _clamp_wall(rho[i] + dt * drho[i], kind[i], wall_rho_min)
 
 
 @njit(parallel=True, cache=True)
-def symplectic_finish(old, rates, dt, evolves, half) -> None:
+def symplectic_finish(old, rates, dt, evolves, wall_rho_min, half) -> None:
     """v^(n+1) = v^n + dt F^1/2, r^(n+1) = r^1/2 + dt/2 v^(n+1), rho^(n+1) = rho^n + dt D^1/2
     (position Verlet, as in DualSPHysics). Writes the new state into ``old``."""
     x = old.x
@@ -92,7 +101,7 @@ def symplectic_finish(old, rates, dt, evolves, half) -> None:
             x[i] = x_half[i] + 0.5 * dt * u[i]
             z[i] = z_half[i] + 0.5 * dt * w[i]
         if evolves[i]:
-            rho[i] = rho[i] + dt * drho[i]
+            rho[i] = _clamp_wall(rho[i] + dt * drho[i], kind[i], wall_rho_min)
 
 
 INTEGRATORS = {

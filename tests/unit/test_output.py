@@ -7,6 +7,7 @@ import math
 import os
 from pathlib import Path
 
+import meshio
 import numpy as np
 import pytest
 
@@ -14,7 +15,7 @@ from sphflume.output import atomic, vtu
 from sphflume.output.atomic import atomic_path, atomic_write_bytes, atomic_write_text
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
-from sphflume.output.vtu import PARTICLE_KINDS, PvdCollection, PvdEntry, read_pvd, write_snapshot
+from sphflume.output.vtu import PvdCollection, PvdEntry, read_pvd, write_snapshot
 
 vtk = pytest.importorskip("vtk")
 from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402  (needs the skip above)
@@ -147,23 +148,20 @@ def test_snapshot_metadata_time_and_units(tmp_path: Path) -> None:
     assert time_value.GetNumberOfTuples() == 1
     assert time_value.GetValue(0) == 0.1 + 0.2  # exact: written with repr
 
-    units = dict(entry.split("=", 1) for entry in strings(field_data.GetAbstractArray("units")))
-    assert units == {
-        "Points": "m",
-        "TimeValue": "s",
+    # String field data would break meshio's reader; the units travel as UNITS_LABEL keys.
+    assert field_data.GetAbstractArray("units") is None
+    units = {
         "velocity": "m/s",
         "pressure": "Pa",
         "density": "kg/m^3",
         "kind": "1",
-        "id": "",
         "vorticity": "1/s",
     }
-    kind_codes = strings(field_data.GetAbstractArray("kind_codes"))
-    codes = dict(entry.split("=", 1) for entry in kind_codes)
-    assert codes == {str(code): name for name, code in PARTICLE_KINDS.items()}
-    assert codes == {"0": "fluid", "1": "wall", "2": "paddle"}
+    back = meshio.read(path)
+    assert set(back.point_data) >= {"velocity", "pressure", "density", "kind", "id"}
+    assert back.field_data["TimeValue"][0] == 0.1 + 0.2
 
-    # The same units travel with each array as VTK's UNITS_LABEL information key.
+    # Each array carries its unit as VTK's UNITS_LABEL information key.
     point_data = grid.GetPointData()
     assert units_label(grid.GetPoints().GetData()) == "m"
     for name in ("velocity", "pressure", "density", "kind", "vorticity"):
