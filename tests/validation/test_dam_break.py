@@ -1,0 +1,61 @@
+"""Validation: dam break on a dry bed against Martin & Moyce (1952), DESIGN section 3.3.
+
+Case: cases/dam_break.toml (a = 0.05715 m, column a x 2a, dx = a/20, dynamic walls, delta-SPH,
+alpha = 0.05, c0 = 20 sqrt(g 2a)). The surge front is the largest x of the fluid particles,
+sampled from the snapshots (every 0.01 s) and interpolated to the data's T* = t sqrt(2 g / a).
+
+Measured (dx = a/20, commit in README): the front leads the data at every point with T* <= 3,
+RMS relative error 7.6 %; at dx = a/40 it is 11.6 %. The issue's target of 5 % is NOT met: the
+front converges to a position about 10 % ahead of the data, the known lead of a simulated
+instantaneous release over the experiment, whose gate took time to lift (DESIGN section 3.3).
+This test guards the measured behaviour (leads the data, RMS below 10 %) and is not a claim that
+the 5 % target holds.
+"""
+
+from __future__ import annotations
+
+import math
+
+import meshio
+import numpy as np
+import pytest
+
+import sphflume
+from sphflume.output.vtu import read_pvd
+
+pytestmark = pytest.mark.validation
+
+A, G = 0.05715, 9.81
+
+
+def reference(data_dir):
+    data = np.loadtxt(data_dir / "dam_break_martin_moyce_n2_2.csv", delimiter=",", skiprows=6)
+    return data[data[:, 0] <= 3.0]
+
+
+@pytest.fixture(scope="module")
+def front(tmp_path_factory, cases_dir):
+    out = tmp_path_factory.mktemp("dam_break")
+    result = sphflume.run(cases_dir / "dam_break.toml", out, threads=1)
+    assert result.summary["status"] == "completed"
+    t_star, z_star = [], []
+    for entry in read_pvd(out / "particles.pvd"):
+        mesh = meshio.read(out / entry.file)
+        fluid = mesh.point_data["kind"] == 0
+        t_star.append(entry.time * math.sqrt(2.0 * G / A))
+        z_star.append(mesh.points[fluid, 0].max() / A)
+    return np.array(t_star), np.array(z_star), result
+
+
+def test_no_particle_lost(front) -> None:
+    assert front[2].summary["balance"]["particles_lost"] == 0
+
+
+def test_front_against_martin_moyce(front, data_dir) -> None:
+    t_star, z_star, _ = front
+    ref = reference(data_dir)
+    simulated = np.interp(ref[:, 0], t_star, z_star)
+    relative = (simulated - ref[:, 1]) / ref[:, 1]
+    rms = math.sqrt(np.mean(relative**2))
+    assert np.all(relative > 0.0), "the simulated front is expected to lead the experiment"
+    assert rms < 0.10, f"RMS relative error {rms:.1%}"
