@@ -18,6 +18,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from sphflume.build import Setup, domain_box, initial_particles, make_physics
+from sphflume.diagnostics.recorder import Recorder
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PvdCollection
 from sphflume.physics.walls import DynamicWalls
@@ -139,6 +140,27 @@ class Model:
             self.reorder()
 
 
+class Every:
+    """A schedule: every ``interval`` seconds of simulated time. The k-th time is k * interval
+    (no accumulated round-off), and steps are shortened to land on it exactly."""
+
+    def __init__(self, interval: float):
+        self.interval = interval
+        self.count = 1
+
+    @property
+    def next(self) -> float:
+        return self.count * self.interval
+
+    def due(self, t: float) -> bool:
+        """Whether t reached the next time; if so the schedule moves past t."""
+        if t < self.next:
+            return False
+        while self.next <= t:
+            self.count += 1
+        return True
+
+
 @dataclass
 class RunSummary:
     """What a run reports in ``summary.json``; ``exit_code`` is the CLI's exit status."""
@@ -222,18 +244,32 @@ def run_setup(
     box = domain_box(setup)
     case = setup.case
     duration = case.run.duration
-    snapshot_interval = case.output.snapshot_interval
     snapshots = PvdCollection(out_dir, overwrite=overwrite)
+    recorder = Recorder(
+        setup, out_dir, model.physics.kernel, model.ids, model.particles.x, model.particles.kind
+    )
     fluid_mass0 = float(model.particles.m[model.particles.kind == FLUID].sum())
+
+    def pressures() -> np.ndarray:
+        equation_of_state(model.physics, model.particles, model.rates)
+        return model.rates.p
 
     def snapshot(t: float) -> None:
         p = model.particles
-        equation_of_state(model.physics, p, model.rates)
-        snapshots.add(t, p.x, p.z, p.u, p.w, model.rates.p, p.rho, p.kind)
+        snapshots.add(t, p.x, p.z, p.u, p.w, pressures(), p.rho, p.kind)
+        recorder.flush()
+
+    def sample(t: float) -> None:
+        p = model.particles
+        recorder.sample(t, model.ids, p.x, p.z, p.kind, p.m, p.rho, pressures())
 
     t, status, message = 0.0, "completed", ""
     dt_floor = 1e-4 * setup.dt_estimate
-    next_snapshot = snapshot_interval
+    snapshot_times, probe_times = (
+        Every(case.output.snapshot_interval),
+        Every(case.output.probe_interval),
+    )
+    sample(0.0)
     snapshot(0.0)
     started = time.perf_counter()
     progress = _progress(console)
@@ -241,16 +277,17 @@ def run_setup(
     last_update = 0.0
     try:
         with progress:
-            while t < duration - 1e-12 * duration:
+            while t < duration:
                 dt = model.rates_and_timestep(t)
                 _check_state(model, dt, dt_floor, t)
-                dt = land_on(dt, t, min(next_snapshot, duration))
+                target = min(snapshot_times.next, probe_times.next, duration)
+                dt = land_on(dt, t, target)
                 model.advance(t, dt)
-                t += dt
-                if t >= next_snapshot - 1e-9 * dt:
-                    t = next_snapshot if abs(t - next_snapshot) < 1e-9 * dt else t
+                t = target if target - (t + dt) < 1e-9 * dt else t + dt
+                if probe_times.due(t):
+                    sample(t)
+                if snapshot_times.due(t):
                     snapshot(t)
-                    next_snapshot += snapshot_interval
                 now = time.perf_counter()
                 if now - last_update > 0.5:
                     last_update = now
@@ -263,6 +300,7 @@ def run_setup(
     except KeyboardInterrupt:
         status, message = "interrupted", "interrupted by the user"
     wall_time = time.perf_counter() - started
+    recorder.flush()
     lost = _lost_particles(model, box)
     n = model.particles.x.size
     fluid = model.particles.kind == FLUID
@@ -295,6 +333,7 @@ def run_setup(
             ),
         },
         "snapshots": len(snapshots.entries),
+        "overtopping": recorder.summary(),
         "case_file": setup.source,
         "inputs": setup.case.model_dump(mode="json", exclude_none=True),
     }

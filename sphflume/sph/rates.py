@@ -115,7 +115,7 @@ class ShepardPass(NamedTuple):
     """Shepard-filtered density into ``rates.rho_filtered``."""
 
 
-@role
+@role(inline="always")
 def particle_pass(pass_, physics, particles, start, index, rates, i):
     """Do one pass's work for particle i (the serial kernel under the parallel driver)."""
 
@@ -252,6 +252,20 @@ def _shepard_density_i(pass_, physics, particles, start, index, rates, i):
     rates.rho_filtered[i] = mass / volume
 
 
+# Particles per task of the parallel driver. Each task takes the ~30 arrays it reads out of their
+# tuples, and each take is an atomic reference count on a counter shared by all threads: per
+# particle that cost more than the particle's own arithmetic. 64 particles amortise it and still
+# leave hundreds of tasks to balance between threads.
+BLOCK = 64
+
+
+@njit(cache=True)
+def _pass_over_block(pass_, physics, particles, start, index, rates, first, last):
+    # a serial loop: the pass is inlined here, where writes through tuple attributes are safe
+    for i in range(first, last):
+        particle_pass(pass_, physics, particles, start, index, rates, i)
+
+
 @njit(parallel=True, cache=True)
 def _for_each_particle(
     pass_,
@@ -272,9 +286,13 @@ def _for_each_particle(
 ):
     # The terms arrive one by one and Physics is rebuilt inside the loop: numba's parallel
     # lowering cannot pass a tuple nested in a tuple into the loop body.
-    for i in prange(particles.x.size):
+    n = particles.x.size
+    for block in prange((n + BLOCK - 1) // BLOCK):
         physics = Physics(kernel, eos, viscosity, turbulence, walls, diffusion, h, eta2, gx, gz)
-        particle_pass(pass_, physics, particles, start, index, rates, i)
+        first = block * BLOCK
+        _pass_over_block(
+            pass_, physics, particles, start, index, rates, first, min(first + BLOCK, n)
+        )
 
 
 def run_pass(

@@ -1,0 +1,115 @@
+"""Wave gauges and pressure probes, sampled while the run goes at exact times.
+
+A gauge reads the free-surface elevation eta(t) at x: the highest z where the SPH fluid fraction
+phi(x, z) = sum_b (m_b / rho_b) W(|r - r_b|) crosses 0.5 along the vertical (DESIGN section 2).
+A pressure probe reads the Shepard-interpolated pressure of the fluid near a point.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from sphflume.sph.kernels import kernel_value
+
+FLUID = 0
+#: A probe point sees "water" when the fluid fraction there is at least this much.
+WET_FRACTION = 0.5
+
+
+@njit(cache=True)
+def fluid_fraction_column(kernel, x0, zs, x, z, volume) -> np.ndarray:
+    """phi(x0, z_k) = sum_b V_b W(|(x0, z_k) - r_b|) for each height z_k of a vertical line."""
+    phi = np.zeros(zs.size)
+    for k in range(zs.size):
+        total = 0.0
+        for b in range(x.size):
+            dx = x0 - x[b]
+            dz = zs[k] - z[b]
+            total += volume[b] * kernel_value(kernel, math.sqrt(dx * dx + dz * dz))
+        phi[k] = total
+    return phi
+
+
+@njit(cache=True)
+def shepard_at(kernel, x0, z0, x, z, volume, values) -> tuple[float, float]:
+    """(sum_b V_b f_b W, sum_b V_b W) at the point (x0, z0)."""
+    weighted = 0.0
+    weight = 0.0
+    for b in range(x.size):
+        dx = x0 - x[b]
+        dz = z0 - z[b]
+        w = volume[b] * kernel_value(kernel, math.sqrt(dx * dx + dz * dz))
+        weighted += w * values[b]
+        weight += w
+    return weighted, weight
+
+
+def highest_crossing(phi: np.ndarray, zs: np.ndarray, level: float = WET_FRACTION) -> float:
+    """The highest z where phi falls through ``level`` (linear between samples); NaN if dry."""
+    wet = np.flatnonzero(phi >= level)
+    if wet.size == 0:
+        return math.nan
+    k = int(wet[-1])
+    if k + 1 >= zs.size:
+        return float(zs[k])
+    fraction = (phi[k] - level) / (phi[k] - phi[k + 1])
+    return float(zs[k] + fraction * (zs[k + 1] - zs[k]))
+
+
+class WaveGauges:
+    """Free-surface elevation eta = z_surface - still-water level at each gauge's x (m).
+
+    A dry gauge (no water above the bed) reads NaN.
+    """
+
+    def __init__(
+        self,
+        names,
+        xs,
+        bed_levels,
+        top: float,
+        still_water_level: float,
+        dx: float,
+        kernel,
+        support: float,
+    ):
+        self.names = list(names)
+        self.kernel = kernel
+        self.support = support
+        self.still_water_level = still_water_level
+        self.columns = [np.arange(bed, top + 0.25 * dx, 0.25 * dx) for bed in bed_levels]
+        self.xs = [float(x) for x in xs]
+
+    def sample(self, x, z, volume, kind) -> list[float]:
+        readings = []
+        fluid = kind == FLUID
+        for x0, zs in zip(self.xs, self.columns, strict=True):
+            near = fluid & (np.abs(x - x0) < self.support)
+            phi = fluid_fraction_column(self.kernel, x0, zs, x[near], z[near], volume[near])
+            readings.append(highest_crossing(phi, zs) - self.still_water_level)
+        return readings
+
+
+class PressureProbes:
+    """Shepard-interpolated fluid pressure at points (Pa); 0 (atmospheric) where the fluid
+    fraction at the point is below 0.5."""
+
+    def __init__(self, names, points, kernel, support: float):
+        self.names = list(names)
+        self.points = [(float(px), float(pz)) for px, pz in points]
+        self.kernel = kernel
+        self.support = support
+
+    def sample(self, x, z, volume, kind, pressure) -> list[float]:
+        readings = []
+        fluid = kind == FLUID
+        for x0, z0 in self.points:
+            near = fluid & (np.abs(x - x0) < self.support) & (np.abs(z - z0) < self.support)
+            weighted, weight = shepard_at(
+                self.kernel, x0, z0, x[near], z[near], volume[near], pressure[near]
+            )
+            readings.append(weighted / weight if weight >= WET_FRACTION else 0.0)
+        return readings

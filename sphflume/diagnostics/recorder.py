@@ -1,0 +1,151 @@
+"""The run's measurements: gauges, pressure probes and the overtopping line, each sampled on
+the probe schedule into its CSV series, and the overtopping statistics for the summary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from sphflume.build import Setup
+from sphflume.case.schema import BeachStructureShape, NoWavemaker, PistonWavemaker
+from sphflume.diagnostics.overtopping import OvertoppingLine, eurotop_2018, mean_overtopping
+from sphflume.diagnostics.probes import PressureProbes, WaveGauges
+from sphflume.output.series import CsvSeries
+from sphflume.sph.kernels import support_radius
+from sphflume.wavemaker import piston_height_to_stroke, wavenumber
+
+
+class Recorder:
+    """Samples every probe of a case at the probe times and keeps their CSV series."""
+
+    def __init__(self, setup: Setup, out_dir: Path, kernel: Any, ids, x, kind):
+        case, profile = setup.case, setup.profile
+        support = support_radius(kernel)
+        self.setup = setup
+        self.gauges = self.gauge_series = None
+        self.probes = self.probe_series = None
+        self.line = self.line_series = None
+        if case.gauges:
+            beds = [profile.bed_level_at(g.x) for g in case.gauges]
+            self.gauges = WaveGauges(
+                [g.name for g in case.gauges],
+                [g.x for g in case.gauges],
+                beds,
+                profile.wall_top,
+                profile.still_water_level,
+                setup.dx,
+                kernel,
+                support,
+            )
+            positions = ", ".join(f"{g.name} x = {g.x:g} m" for g in case.gauges)
+            self.gauge_series = CsvSeries(
+                out_dir / "gauges.csv",
+                ["t", *self.gauges.names],
+                f"free-surface elevation above still water (m); t (s); {positions}",
+            )
+        if case.pressure_probes:
+            probes = case.pressure_probes
+            self.probes = PressureProbes(
+                [p.name for p in probes], [(p.x, p.z) for p in probes], kernel, support
+            )
+            positions = ", ".join(f"{p.name} ({p.x:g}, {p.z:g}) m" for p in probes)
+            self.probe_series = CsvSeries(
+                out_dir / "pressure.csv",
+                ["t", *self.probes.names],
+                f"Shepard-interpolated pressure (Pa); t (s); {positions}",
+            )
+        if setup.overtopping_x is not None:
+            self.line = OvertoppingLine(setup.overtopping_x, ids, x, kind)
+            self.line_series = CsvSeries(
+                out_dir / "overtopping.csv",
+                ["t", "volume_m2", "discharge_m2_s"],
+                f"overtopped volume per metre of width across x = {setup.overtopping_x:g} m",
+            )
+        self._last = (0.0, 0.0)
+
+    def sample(self, t: float, ids, x, z, kind, m, rho, pressure) -> None:
+        volume = m / rho
+        if self.gauges is not None:
+            self.gauge_series.append([t, *self.gauges.sample(x, z, volume, kind)])
+        if self.probes is not None:
+            self.probe_series.append([t, *self.probes.sample(x, z, volume, kind, pressure)])
+        if self.line is not None:
+            total = self.line.sample(ids, x, kind, m, rho)
+            t_prev, v_prev = self._last
+            rate = (total - v_prev) / (t - t_prev) if t > t_prev else 0.0
+            self.line_series.append([t, total, rate])
+            self._last = (t, total)
+
+    def flush(self) -> None:
+        for series in (self.gauge_series, self.probe_series, self.line_series):
+            if series is not None:
+                series.flush()
+
+    def summary(self) -> dict[str, Any] | None:
+        """The ``overtopping`` block of summary.json (None when the case has no line)."""
+        if self.line_series is None or len(self.line_series) == 0:
+            return None
+        case = self.setup.case
+        wave_height, period = wave_parameters(self.setup)
+        data = self.line_series.to_array()
+        t, volume = data[:, 0], data[:, 1]
+        block: dict[str, Any] = {
+            "line_x_m": self.line.line_x,
+            "volume_m2": float(volume[-1]),
+            "wave_height_m": wave_height,
+            "period_s": period,
+        }
+        if wave_height is None:
+            block["message"] = "no wavemaker: no mean discharge"
+            return block
+        toe = None
+        if self.gauge_series is not None and "toe" in self.gauge_series.columns:
+            toe = self.gauge_series.column("toe")
+        result = mean_overtopping(
+            t,
+            volume,
+            toe_eta=toe,
+            wave_height=wave_height,
+            period=period,
+            first_wave=case.overtopping.first_wave,
+            last_wave=case.overtopping.last_wave,
+            g=self.setup.g,
+        )
+        block.update(
+            window={
+                "first_wave": case.overtopping.first_wave,
+                "last_wave": case.overtopping.last_wave,
+                "t_start_s": result.window_start_s,
+                "t_end_s": result.window_end_s,
+                "convention": result.convention,
+            },
+            waves_detected=result.waves_detected,
+            mean_discharge_m2_s=result.mean_discharge_m2_s,
+            q_star=result.q_star,
+            event_volumes_m2=result.event_volumes_m2,
+            message=result.message,
+        )
+        shape = case.flume.shape
+        if isinstance(shape, BeachStructureShape):
+            block["eurotop_2018_q_star"] = eurotop_2018(
+                wave_height, period, shape.structure_slope, shape.crest_freeboard, self.setup.g
+            )
+        if case.reference is not None:
+            block["reference"] = {"value": case.reference.value, "source": case.reference.source}
+            if result.q_star is not None:
+                block["relative_error"] = (result.q_star - case.reference.value) / (
+                    case.reference.value
+                )
+        return block
+
+
+def wave_parameters(setup: Setup) -> tuple[float | None, float | None]:
+    """Target wave height H (from the case, or from the stroke by Biesel) and period T."""
+    wavemaker = setup.case.wavemaker
+    if isinstance(wavemaker, NoWavemaker):
+        return None, None
+    if isinstance(wavemaker, PistonWavemaker) and wavemaker.wave_height is None:
+        depth = setup.profile.water_depth_at(setup.profile.x_start)
+        k = wavenumber(wavemaker.period, depth, setup.g)
+        return wavemaker.stroke * piston_height_to_stroke(k, depth), wavemaker.period
+    return wavemaker.wave_height, wavemaker.period
