@@ -23,10 +23,11 @@ from sphflume.output.summary import write_json
 from sphflume.output.vtu import PvdCollection
 from sphflume.physics.walls import DynamicWalls
 from sphflume.sph.kernels import support_radius
-from sphflume.sph.neighbours import build_neighbour_list, cell_order, make_cell_grid
+from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
 from sphflume.sph.rates import (
     Particles,
     Physics,
+    allocate_pair_scratch,
     allocate_rates,
     equation_of_state,
     evaluate_rates,
@@ -37,6 +38,10 @@ from sphflume.time_stepping.timestep import land_on, stable_timestep
 
 FLUID, WALL, PADDLE = 0, 1, 2
 REORDER_INTERVAL = 50
+# Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
+# pairs, and lasts until some particle has moved 5 % of 2h (10 to 20 steps in the dam break and
+# the Saville flume). Measured: 0.05 to 0.15 are within 10 % of each other, 0.2 is slower.
+NEIGHBOUR_SKIN = 0.1
 EXIT_OK, EXIT_UNSTABLE = 0, 3
 
 
@@ -77,7 +82,10 @@ class Model:
         self.shepard_interval = shepard_interval
         self.motion = motion
         self.radius = support_radius(physics.kernel)
-        self.grid = make_cell_grid(*box, cell_size=self.radius)
+        skin = NEIGHBOUR_SKIN * self.radius
+        self.grid = make_cell_grid(*box, cell_size=self.radius + skin)
+        self.neighbours = VerletList(self.grid, self.radius, skin)
+        self.pairs = allocate_pair_scratch(0, 0)  # the in-range pairs of an evaluation
         self.particles = particles
         self.ids = np.arange(particles.x.size)
         self.rest_x = particles.x.copy()
@@ -93,9 +101,15 @@ class Model:
         dynamic = isinstance(self.physics.walls, DynamicWalls)
         self.evolves = np.ones(p.x.size, dtype=np.bool_) if dynamic else p.kind == FLUID
         self.half = Particles(*(a.copy() for a in p))
+        self.neighbours.invalidate()  # the list is of particle numbers
 
     def _neighbours(self, particles: Particles) -> tuple[np.ndarray, np.ndarray]:
-        return build_neighbour_list(self.grid, particles.x, particles.z, self.radius)
+        """The neighbour list at these positions: one list serves both evaluations of a step
+        and the steps after, until some particle has moved half the skin."""
+        start, index = self.neighbours.update(particles.x, particles.z)
+        if self.pairs.index.size < index.size or self.pairs.count.size != start.size - 1:
+            self.pairs = allocate_pair_scratch(start.size - 1, index.size + index.size // 4)
+        return start, index
 
     def _place_paddle(self, particles: Particles, t: float) -> None:
         if self.paddle.size == 0:
@@ -118,7 +132,7 @@ class Model:
         start, index = self._neighbours(p)
         if self.shepard_interval and self.steps > 0 and self.steps % self.shepard_interval == 0:
             shepard_filter(self.physics, p, start, index, self.rates)
-        evaluate_rates(self.physics, p, start, index, self.rates)
+        evaluate_rates(self.physics, p, start, index, self.rates, self.pairs)
         self.force_evaluations += 1
         r = self.rates
         return stable_timestep(
@@ -131,7 +145,7 @@ class Model:
         half_step(p, self.rates, 0.5 * dt, self.evolves, self.physics.eos.rho0, half)
         self._place_paddle(half, t + 0.5 * dt)
         start, index = self._neighbours(half)
-        evaluate_rates(self.physics, half, start, index, self.rates)
+        evaluate_rates(self.physics, half, start, index, self.rates, self.pairs)
         self.force_evaluations += 1
         self.finish(p, self.rates, dt, self.evolves, self.physics.eos.rho0, half)
         self._place_paddle(p, t + dt)
@@ -358,11 +372,8 @@ def _progress(console: Console | None) -> Progress:
 
 def _print_summary(console: Console, data: dict[str, Any]) -> None:
     style = "green" if data["status"] == "completed" else "bold red"
-    console.print(
-        f"[{style}]{data['status']}[/]: {data['message']}"
-        if data["message"]
-        else f"[{style}]{data['status']}[/]"
-    )
+    headline = f"[{style}]{data['status']}[/]"
+    console.print(f"{headline}: {data['message']}" if data["message"] else headline)
     rate = data["particle_steps_per_s"] or 0.0
     console.print(
         f"{data['steps']:,} steps to t = {data['simulated_time_s']:.4g} s in "
@@ -371,3 +382,23 @@ def _print_summary(console: Console, data: dict[str, Any]) -> None:
         f"{data['balance']['particles_lost']}",
         highlight=False,
     )
+    overtopping = data.get("overtopping")
+    if overtopping:
+        console.print(_overtopping_line(overtopping), highlight=False)
+
+
+def _overtopping_line(block: dict[str, Any]) -> str:
+    text = f"overtopped volume {block['volume_m2']:.4g} m^2/m"
+    window = block.get("window")
+    if block.get("q_star") is not None and window:
+        text += (
+            f"; Q* = {block['q_star']:.4g} over waves {window['first_wave']}-"
+            f"{window['last_wave']} (t = {window['t_start_s']:.2f}-{window['t_end_s']:.2f} s)"
+        )
+    elif block.get("message"):
+        text += f"; {block['message']}"
+    if block.get("eurotop_2018_q_star") is not None:
+        text += f"; EurOtop 2018: {block['eurotop_2018_q_star']:.3g}"
+    if block.get("relative_error") is not None:
+        text += f"; error against the reference: {block['relative_error']:+.1%}"
+    return text

@@ -259,12 +259,16 @@ def sps_acceleration(
 
 
 def repulsive_wall_acceleration(
-    x, z, u, w, kind, nx, nz, *, A, h, db, c0, still_water_level, h0
+    x, z, u, w, kind, nx, nz, *, A, h, db, c0, still_water_level, h0, cutoff=None
 ) -> tuple[np.ndarray, np.ndarray]:
     """Force per unit mass of every wall particle (kind != 0) on every fluid particle, summed,
     by the RepulsiveWalls docstring: f = n R(psi) P(xi) eps(z, u_perp), applied for 0 < q < 1,
     q = psi/(2h), R = A (1 - q)/sqrt(q), P = (1 + cos(pi xi/db))/2 for |xi| < db, eps = eps(z) +
-    eps(u_perp). No distance cut-off other than the formula's own (psi < 2h, |xi| < db)."""
+    eps(u_perp).
+
+    With ``cutoff=None`` there is no distance limit other than the formula's own (psi < 2h,
+    |xi| < db, so pairs up to sqrt(4h^2 + db^2) apart); a number drops the pairs at distance
+    >= cutoff (what a neighbour list of that radius does)."""
     ax = np.zeros(x.size)
     az = np.zeros(x.size)
     walls = np.flatnonzero(kind != 0)
@@ -283,6 +287,8 @@ def repulsive_wall_acceleration(
             xi = float(np.linalg.norm(offset - psi * normal))
             q = psi / (2.0 * h)
             if not (0.0 < q < 1.0 and xi < db):
+                continue
+            if cutoff is not None and np.hypot(psi, xi) >= cutoff:
                 continue
             u_perp = float(np.array([u[i] - u[j], w[i] - w[j]]) @ normal)
             eps_u = min(1.0, 20.0 * abs(u_perp) / c0) if u_perp < 0.0 else 0.0
@@ -346,7 +352,8 @@ def reference_rates(scene: Scene, params: dict) -> dict[str, np.ndarray]:
 
     ``params``: kernel, h, eta2, rho0, c0, gamma, gx, gz, viscosity ("none", "artificial",
     "laminar", "laminar_sps"), alpha, nu0, Cs, CI, sps_delta, walls ("repulsive" or "dynamic"),
-    wall_A, wall_db, still_water_level, wall_h0, delta (None for no delta-SPH), gravity.
+    wall_A, wall_db, still_water_level, wall_h0, wall_cutoff (optional, see
+    :func:`repulsive_wall_acceleration`), delta (None for no delta-SPH), gravity.
 
     Conventions: repulsive wall particles enter no SPH sum and push fluid by the wall force;
     dynamic wall particles enter every sum, integrate continuity but have no acceleration; only
@@ -408,6 +415,7 @@ def reference_rates(scene: Scene, params: dict) -> dict[str, np.ndarray]:
             c0=params["c0"],
             still_water_level=params["still_water_level"],
             h0=params["wall_h0"],
+            cutoff=params.get("wall_cutoff"),
         )
     out["wall_x"], out["wall_z"] = wall
     out["ax"] = np.where(

@@ -255,8 +255,8 @@ def _quadratic_value(kernel: Kernel, r: float) -> float:
 
 @kernel_gradient_factor.implements(QuadraticKernel)
 def _quadratic_gradient_factor(kernel: Kernel, r: float) -> float:
-    q = r / kernel.h
-    if q >= 2.0 or r <= 0.0:
+    # q >= 2 tested as r >= 2h (2h is exact): F needs no q, so this saves the pair a division
+    if r >= 2.0 * kernel.h or r <= 0.0:
         return 0.0
     # (q/2 - 1)/q written as 1/2 - h/r: one division, no q in the denominator
     return kernel.f_norm * (0.5 - kernel.h / r)

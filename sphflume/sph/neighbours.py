@@ -14,8 +14,13 @@ The neighbour list is returned in CSR form ``(start, index)``: the neighbours of
 built by a parallel count pass and a parallel fill pass over particles, each particle handled by
 one thread alone, so the result is the same for any number of threads.
 
+:class:`VerletList` keeps one such list of radius 2h + skin for as long as it still holds every
+pair closer than 2h, so that the two force evaluations of a step, and the steps that follow, share
+one search (Verlet 1967).
+
 References
 ----------
+Verlet, L. (1967). Computer "experiments" on classical fluids. I. Physical Review 159, 98-103.
 Hockney, R. W. & Eastwood, J. W. (1988). Computer Simulation Using Particles. Adam Hilger.
 Dominguez, J. M., Crespo, A. J. C., Gomez-Gesteira, M. & Marongiu, J. C. (2011). Neighbour lists
 in smoothed particle hydrodynamics. International Journal for Numerical Methods in Fluids 67,
@@ -32,6 +37,7 @@ from numba import njit, prange
 
 __all__ = [
     "CellGrid",
+    "VerletList",
     "build_neighbour_list",
     "cell_indices",
     "cell_order",
@@ -328,3 +334,74 @@ def build_neighbour_list(
             k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, index, start[i], start[i + 1]
         )
     return start, index
+
+
+@njit(cache=True)
+def _all_within(x: np.ndarray, z: np.ndarray, x0: np.ndarray, z0: np.ndarray, d2: float) -> bool:
+    """Whether every particle is within sqrt(d2) of where it was; False for a NaN position."""
+    for i in range(x.size):
+        dx = x[i] - x0[i]
+        dz = z[i] - z0[i]
+        if not dx * dx + dz * dz <= d2:
+            return False
+    return True
+
+
+class VerletList:
+    """A CSR neighbour list of radius ``radius + skin``, rebuilt only when it may miss a pair.
+
+    A list built at positions r0 holds every pair with |r0_i - r0_j| < radius + skin. While no
+    particle is farther than skin/2 from its r0, a pair now closer than ``radius`` was closer
+    than radius + skin at the build, so the list still holds it. The list then also holds pairs
+    up to radius + 2 skin apart; whoever sums over it tests r_ij < radius per pair.
+
+    The list is of particle numbers: whoever permutes the particle arrays must call
+    :meth:`invalidate`.
+
+    Parameters
+    ----------
+    grid : CellGrid
+        Cell grid with ``cell_size >= radius + skin``.
+    radius : float
+        Radius that every pair sum needs [m] (the kernel support 2h).
+    skin : float
+        Extra search radius [m], >= 0; 0 rebuilds at every call.
+    """
+
+    # the test is on the squared displacement against (skin/2)^2 shrunk by this factor, so that
+    # rounding in the distances cannot let a pair at the edge of the radius slip past it
+    _ROUNDING_MARGIN = 1.0 - 1e-9
+
+    def __init__(self, grid: CellGrid, radius: float, skin: float):
+        if not (skin >= 0.0 and grid.cell_size >= radius + skin):
+            raise ValueError(
+                f"VerletList needs skin >= 0 and grid.cell_size >= radius + skin; got "
+                f"skin = {skin}, radius = {radius}, cell_size = {grid.cell_size}"
+            )
+        self.grid = grid
+        self.radius = radius
+        self.skin = skin
+        self.builds = 0
+        self._half_skin2 = (0.5 * skin) ** 2 * self._ROUNDING_MARGIN
+        self._x0: np.ndarray | None = None
+        self._z0: np.ndarray | None = None
+        self._start = np.zeros(1, dtype=np.int64)
+        self._index = np.zeros(0, dtype=np.int32)
+
+    def invalidate(self) -> None:
+        """Forget the list: the next :meth:`update` rebuilds it."""
+        self._x0 = self._z0 = None
+
+    def update(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(start, index)`` valid at positions (x, z), rebuilt first if it could miss a pair."""
+        if (
+            self._x0 is None
+            or self._x0.size != x.size
+            or not _all_within(x, z, self._x0, self._z0, self._half_skin2)
+        ):
+            self._start, self._index = build_neighbour_list(
+                self.grid, x, z, self.radius + self.skin
+            )
+            self._x0, self._z0 = x.copy(), z.copy()
+            self.builds += 1
+        return self._start, self._index

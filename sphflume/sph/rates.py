@@ -3,6 +3,11 @@
 Every loop gathers over a CSR neighbour list (each particle sums its own neighbours in a fixed
 order), so results do not depend on the thread count. Which physics runs is decided by the term
 types in :class:`Physics` when numba compiles the loop; no feature flag is tested per pair.
+
+What the pair loops do once per particle rather than once per pair: P/rho^2 and 1/rho come from
+the equation-of-state pass, and with SPS the strain-rate pass hands each pair's F_ij to the rates
+pass. Neighbour numbers are read as unsigned integers, which spares every gather numba's
+negative-index wrap-around.
 """
 
 from __future__ import annotations
@@ -14,10 +19,10 @@ import numpy as np
 from numba import njit, prange
 
 from sphflume.physics.density import density_diffusion
-from sphflume.physics.eos import pressure, sound_speed
+from sphflume.physics.eos import pressure_and_sound_speed
 from sphflume.physics.viscosity import sps_stress, uses_strain_rate, viscous_acceleration
 from sphflume.physics.walls import boundary_acceleration, evolves_density, interacts_as_fluid
-from sphflume.sph.kernels import kernel_gradient_factor, kernel_value
+from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
 from sphflume.sph.terms import role
 
 FLUID = 0
@@ -53,7 +58,9 @@ class Particles(NamedTuple):
 
 
 class Rates(NamedTuple):
-    """Time derivatives and per-particle numbers the timestep needs."""
+    """Time derivatives, the per-particle numbers the timestep needs (p, c, mu_max), the SPS
+    stress tau/rho (txx, txz, tzz), the Shepard density, and the per-particle factors of the
+    pair loops (p_rho2 = P/rho^2, inv_rho = 1/rho)."""
 
     ax: np.ndarray
     az: np.ndarray
@@ -65,6 +72,8 @@ class Rates(NamedTuple):
     txz: np.ndarray
     tzz: np.ndarray
     rho_filtered: np.ndarray
+    p_rho2: np.ndarray
+    inv_rho: np.ndarray
 
 
 def allocate_rates(n: int) -> Rates:
@@ -72,19 +81,24 @@ def allocate_rates(n: int) -> Rates:
 
 
 @role
-def sps_acceleration(turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, rho_i, rho_j, F, dx, dz, m_j):
-    """SPS stress divergence of pair ij: m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W_ij."""
+def sps_acceleration(
+    turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, inv_rho_i, inv_rho_j, F, dx, dz, m_j
+):
+    """SPS stress divergence of pair ij: m_j (tau_i/rho_i^2 + tau_j/rho_j^2) . grad_i W_ij.
+
+    txx.. are tau/rho; inv_rho = 1/rho.
+    """
 
 
-def _no_sps(turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, rho_i, rho_j, F, dx, dz, m_j):
+def _no_sps(turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, inv_rho_i, inv_rho_j, F, dx, dz, m_j):
     return 0.0, 0.0
 
 
-def _sps(turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, rho_i, rho_j, F, dx, dz, m_j):
-    # tau/rho is stored, so tau/rho^2 = (tau/rho)/rho
-    sxx = txx_i / rho_i + txx_j / rho_j
-    sxz = txz_i / rho_i + txz_j / rho_j
-    szz = tzz_i / rho_i + tzz_j / rho_j
+def _sps(turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, inv_rho_i, inv_rho_j, F, dx, dz, m_j):
+    # tau/rho is stored, so tau/rho^2 = (tau/rho) (1/rho)
+    sxx = txx_i * inv_rho_i + txx_j * inv_rho_j
+    sxz = txz_i * inv_rho_i + txz_j * inv_rho_j
+    szz = tzz_i * inv_rho_i + tzz_j * inv_rho_j
     gx, gz = F * dx, F * dz
     return m_j * (sxx * gx + sxz * gz), m_j * (sxz * gx + szz * gz)
 
@@ -100,170 +114,276 @@ _register_sps()
 
 
 class EquationOfStatePass(NamedTuple):
-    """Pressure and sound speed of every particle from its density."""
+    """Pressure, sound speed, P/rho^2 and 1/rho of every particle from its density."""
 
 
+class PairScratch(NamedTuple):
+    """What the strain-rate pass hands to the rates pass: the neighbours of each particle i
+    closer than 2h, in list order, in ``index[start[i]:start[i] + count[i]]`` (the first slots
+    of i's part of the neighbour list), and their kernel gradient factors F_ij (0 for pairs
+    that are not fluid-like) in ``factor``. The rates pass then scans no pair beyond the kernel
+    support, and computes no square root or division for F."""
+
+    index: np.ndarray  # int32, at least as long as the neighbour list
+    factor: np.ndarray  # float64, as long as index
+    count: np.ndarray  # int64, one per particle
+
+
+def allocate_pair_scratch(n_particles: int, n_pairs: int) -> PairScratch:
+    """Room for ``n_pairs`` pairs of ``n_particles`` particles (contents undefined)."""
+    return PairScratch(
+        np.empty(n_pairs, dtype=np.int32), np.empty(n_pairs), np.zeros(n_particles, np.int64)
+    )
+
+
+_NO_PAIRS = allocate_pair_scratch(0, 0)  # for scenes without the strain-rate pass
+
+
+# The passes carry the PairScratch arrays one by one: a tuple nested in the pass could not enter
+# the parallel loop body.
 class StrainRatePass(NamedTuple):
-    """SPS stress from the strain rate (runs only when the scene has SPS turbulence)."""
+    """SPS stress from the strain rate (runs only when the scene has SPS turbulence); fills the
+    :class:`PairScratch` for the rates pass."""
+
+    pair_index: np.ndarray
+    pair_factor: np.ndarray
+    pair_count: np.ndarray
 
 
 class RatesPass(NamedTuple):
-    """Momentum and continuity rates."""
+    """Momentum and continuity rates; over the :class:`PairScratch` when the scene has the
+    strain-rate pass, else over the neighbour list."""
+
+    pair_index: np.ndarray
+    pair_factor: np.ndarray
+    pair_count: np.ndarray
 
 
 class ShepardPass(NamedTuple):
     """Shepard-filtered density into ``rates.rho_filtered``."""
 
 
-@role(inline="always")
-def particle_pass(pass_, physics, particles, start, index, rates, i):
-    """Do one pass's work for particle i (the serial kernel under the parallel driver)."""
+@role
+def particle_pass(pass_, physics, particles, start, index, rates, first, last):
+    """Do one pass's work for particles first <= i < last (the serial kernel under the parallel
+    driver).
+
+    The neighbour list may hold pairs farther apart than the kernel support (a list built with a
+    skin, see :class:`sphflume.sph.neighbours.VerletList`): every pair loop skips them by the one
+    test r_ij^2 < (2h)^2, so the sums are those of a list of radius 2h exactly.
+
+    Each implementation takes its arrays out of the tuples once, before its loop over particles:
+    a take is an atomic reference count shared by all threads, too dear to pay per particle.
+    """
 
 
 @particle_pass.implements(EquationOfStatePass)
-def _equation_of_state_i(pass_, physics, particles, start, index, rates, i):
-    rates.p[i] = pressure(physics.eos, particles.rho[i])
-    rates.c[i] = sound_speed(physics.eos, particles.rho[i])
+def _equation_of_state(pass_, physics, particles, start, index, rates, first, last):
+    rho = particles.rho
+    p = rates.p
+    c = rates.c
+    p_rho2 = rates.p_rho2
+    inv_rho = rates.inv_rho
+    for i in range(first, last):
+        p_i, c_i = pressure_and_sound_speed(physics.eos, rho[i])
+        inv_rho_i = 1.0 / rho[i]
+        p[i] = p_i
+        c[i] = c_i
+        # per particle, so that the pair loops multiply where they would divide
+        p_rho2[i] = p_i * inv_rho_i * inv_rho_i  # P_i / rho_i^2
+        inv_rho[i] = inv_rho_i
 
 
 @particle_pass.implements(StrainRatePass)
-def _strain_rate_stress_i(pass_, physics, particles, start, index, rates, i):
+def _strain_rate_stress(pass_, physics, particles, start, index, rates, first, last):
     """SPS stress tau/rho of a fluid particle from its SPH strain rate.
 
     grad v_i = -sum_j (m_j/rho_j) v_ij (x) grad_i W_ij; S = (grad v + grad v^T)/2.
     """
-    x, z, u, w = particles.x, particles.z, particles.u, particles.w
-    dudx = dudz = dwdx = dwdz = 0.0
-    if particles.kind[i] == FLUID:
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            if not interacts_as_fluid(physics.walls, particles.kind[j]):
-                continue
-            dx, dz = x[i] - x[j], z[i] - z[j]
-            F = kernel_gradient_factor(physics.kernel, math.sqrt(dx * dx + dz * dz))
-            v_j = particles.m[j] / particles.rho[j]
-            du, dw = u[i] - u[j], w[i] - w[j]
-            dudx -= v_j * du * F * dx
-            dudz -= v_j * du * F * dz
-            dwdx -= v_j * dw * F * dx
-            dwdz -= v_j * dw * F * dz
-    txx, txz, tzz = sps_stress(physics.turbulence, dudx, 0.5 * (dudz + dwdx), dwdz)
-    rates.txx[i] = txx
-    rates.txz[i] = txz
-    rates.tzz[i] = tzz
+    x = particles.x
+    z = particles.z
+    u = particles.u
+    w = particles.w
+    m = particles.m
+    kind = particles.kind
+    inv_rho = rates.inv_rho
+    txx = rates.txx
+    txz = rates.txz
+    tzz = rates.tzz
+    pair_index = pass_.pair_index
+    pair_factor = pass_.pair_factor
+    pair_count = pass_.pair_count
+    r_max = support_radius(physics.kernel)
+    r2_max = r_max * r_max
+    for i in range(first, last):
+        dudx = dudz = dwdx = dwdz = 0.0
+        fluid = kind[i] == FLUID
+        slot = start[i]
+        if fluid or evolves_density(physics.walls, kind[i]):  # the particles of the rates pass
+            x_i, z_i, u_i, w_i = x[i], z[i], u[i], w[i]
+            for k in range(start[i], start[i + 1]):
+                j = np.uint64(index[k])
+                dx, dz = x_i - x[j], z_i - z[j]
+                r2 = dx * dx + dz * dz
+                if r2 >= r2_max:
+                    continue
+                F = 0.0
+                if interacts_as_fluid(physics.walls, kind[j]):
+                    F = kernel_gradient_factor(physics.kernel, math.sqrt(r2))
+                    if fluid:
+                        vF_j = m[j] * inv_rho[j] * F  # (m_j / rho_j) F_ij
+                        du, dw = u_i - u[j], w_i - w[j]
+                        dudx -= vF_j * du * dx
+                        dudz -= vF_j * du * dz
+                        dwdx -= vF_j * dw * dx
+                        dwdz -= vF_j * dw * dz
+                pair_index[slot] = index[k]
+                pair_factor[slot] = F
+                slot += 1
+        pair_count[i] = slot - start[i]
+        txx_i, txz_i, tzz_i = sps_stress(physics.turbulence, dudx, 0.5 * (dudz + dwdx), dwdz)
+        txx[i] = txx_i
+        txz[i] = txz_i
+        tzz[i] = tzz_i
 
 
 @particle_pass.implements(RatesPass)
-def _momentum_continuity_i(pass_, physics, particles, start, index, rates, i):
+def _momentum_continuity(pass_, physics, particles, start, index, rates, first, last):
     """Accelerations and density rates (DESIGN section 1, signs corrected):
 
     Dv_i/Dt = -sum_j m_j (P_i/rho_i^2 + P_j/rho_j^2 + Pi_ij) grad_i W_ij + viscous + SPS + walls + g
     Drho_i/Dt = sum_j m_j v_ij . grad_i W_ij (+ delta-SPH diffusion).
     mu_max_i = max_j |h v_ij . r_ij / (r_ij^2 + eta^2)| feeds the Monaghan-Kos timestep.
     """
-    x, z, u, w, rho, m = (
-        particles.x,
-        particles.z,
-        particles.u,
-        particles.w,
-        particles.rho,
-        particles.m,
-    )
-    kind, p, c = particles.kind, rates.p, rates.c
-    moves = kind[i] == FLUID
-    ax = az = drho = mu_max = 0.0
-    if moves or evolves_density(physics.walls, kind[i]):
-        rho_i = rho[i]
-        p_i = p[i] / (rho_i * rho_i)
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            dx, dz = x[i] - x[j], z[i] - z[j]
-            du, dw = u[i] - u[j], w[i] - w[j]
-            r2 = dx * dx + dz * dz
-            if interacts_as_fluid(physics.walls, kind[j]):
-                F = kernel_gradient_factor(physics.kernel, math.sqrt(r2))
-                rho_j = rho[j]
-                vr = du * dx + dw * dz
-                drho += m[j] * vr * F
-                if moves and kind[j] == FLUID:
-                    # fluid-fluid only: a wall's density continues the hydrostatic profile
-                    # below the bed, which diffusion would smear into the fluid
-                    drho += density_diffusion(
-                        physics.diffusion, rho_i, rho_j, dz, F, m[j] / rho_j
+    x = particles.x
+    z = particles.z
+    u = particles.u
+    w = particles.w
+    rho = particles.rho
+    m = particles.m
+    kind = particles.kind
+    nx = particles.nx
+    nz = particles.nz
+    c = rates.c
+    p_rho2 = rates.p_rho2
+    inv_rho = rates.inv_rho
+    txx = rates.txx
+    txz = rates.txz
+    tzz = rates.tzz
+    ax_out = rates.ax
+    az_out = rates.az
+    drho_out = rates.drho
+    mu_max_out = rates.mu_max
+    pair_factor = pass_.pair_factor
+    r_max = support_radius(physics.kernel)
+    r2_max = r_max * r_max
+    compacted = uses_strain_rate(physics.turbulence)  # a compile-time constant
+    neighbours = pass_.pair_index if compacted else index
+    for i in range(first, last):
+        moves = kind[i] == FLUID
+        ax = az = drho = mu_max = 0.0
+        if moves or evolves_density(physics.walls, kind[i]):
+            # particle i's numbers in locals: the wall term's cos() call would otherwise keep
+            # the compiler from hoisting their loads out of the pair loop
+            x_i, z_i, u_i, w_i, rho_i = x[i], z[i], u[i], w[i], rho[i]
+            c_i, p_rho2_i, inv_rho_i = c[i], p_rho2[i], inv_rho[i]
+            txx_i, txz_i, tzz_i = txx[i], txz[i], tzz[i]
+            end = start[i] + pass_.pair_count[i] if compacted else start[i + 1]
+            for k in range(start[i], end):
+                j = np.uint64(neighbours[k])
+                dx, dz = x_i - x[j], z_i - z[j]
+                r2 = dx * dx + dz * dz
+                if r2 >= r2_max:  # never, over the compacted pairs
+                    continue
+                du, dw = u_i - u[j], w_i - w[j]
+                if interacts_as_fluid(physics.walls, kind[j]):
+                    if compacted:
+                        F = pair_factor[k]
+                    else:
+                        F = kernel_gradient_factor(physics.kernel, math.sqrt(r2))
+                    rho_j = rho[j]
+                    vr = du * dx + dw * dz
+                    drho += m[j] * vr * F
+                    if moves and kind[j] == FLUID:
+                        # fluid-fluid only: a wall's density continues the hydrostatic profile
+                        # below the bed, which diffusion would smear into the fluid
+                        drho += density_diffusion(
+                            physics.diffusion, rho_i, rho_j, dz, F, m[j] * inv_rho[j]
+                        )
+                    mu_max = max(mu_max, abs(physics.h * vr / (r2 + physics.eta2)))
+                    if moves:
+                        # m_j (P_i/rho_i^2 + P_j/rho_j^2) F_ij
+                        pressure_ij = m[j] * (p_rho2_i + p_rho2[j]) * F
+                        vx, vz = viscous_acceleration(
+                            physics.viscosity, du, dw, dx, dz, r2, F, rho_i, rho_j, c_i, c[j], m[j]
+                        )
+                        sx, sz = sps_acceleration(
+                            physics.turbulence,
+                            txx_i,
+                            txz_i,
+                            tzz_i,
+                            txx[j],
+                            txz[j],
+                            tzz[j],
+                            inv_rho_i,
+                            inv_rho[j],
+                            F,
+                            dx,
+                            dz,
+                            m[j],
+                        )
+                        ax += -pressure_ij * dx + vx + sx
+                        az += -pressure_ij * dz + vz + sz
+                elif moves:
+                    bx, bz = boundary_acceleration(
+                        physics.walls, kind[j], dx, dz, du, dw, nx[j], nz[j], z_i
                     )
-                mu_max = max(mu_max, abs(physics.h * vr / (r2 + physics.eta2)))
-                if moves:
-                    pressure_ij = m[j] * (p_i + p[j] / (rho_j * rho_j)) * F
-                    vx, vz = viscous_acceleration(
-                        physics.viscosity, du, dw, dx, dz, r2, F, rho_i, rho_j, c[i], c[j], m[j]
-                    )
-                    sx, sz = sps_acceleration(
-                        physics.turbulence,
-                        rates.txx[i],
-                        rates.txz[i],
-                        rates.tzz[i],
-                        rates.txx[j],
-                        rates.txz[j],
-                        rates.tzz[j],
-                        rho_i,
-                        rho_j,
-                        F,
-                        dx,
-                        dz,
-                        m[j],
-                    )
-                    ax += -pressure_ij * dx + vx + sx
-                    az += -pressure_ij * dz + vz + sz
-            elif moves:
-                bx, bz = boundary_acceleration(
-                    physics.walls, kind[j], dx, dz, du, dw, particles.nx[j], particles.nz[j], z[i]
-                )
-                ax += bx
-                az += bz
-        if moves:
-            ax += physics.gx
-            az += physics.gz
-    rates.ax[i] = ax
-    rates.az[i] = az
-    rates.drho[i] = drho
-    rates.mu_max[i] = mu_max
+                    ax += bx
+                    az += bz
+            if moves:
+                ax += physics.gx
+                az += physics.gz
+        ax_out[i] = ax
+        az_out[i] = az
+        drho_out[i] = drho
+        mu_max_out[i] = mu_max
 
 
 @particle_pass.implements(ShepardPass)
-def _shepard_density_i(pass_, physics, particles, start, index, rates, i):
+def _shepard_density(pass_, physics, particles, start, index, rates, first, last):
     """Shepard filter of fluid densities: rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij, j
     including i. Wall densities are left to continuity: averaging them with the fluid's would
     lower the pressure that holds the fluid back."""
-    x, z, rho, m, kind = particles.x, particles.z, particles.rho, particles.m, particles.kind
-    if kind[i] != FLUID:
-        rates.rho_filtered[i] = rho[i]
-        return
+    x = particles.x
+    z = particles.z
+    rho = particles.rho
+    m = particles.m
+    kind = particles.kind
+    rho_filtered = rates.rho_filtered
+    r_max = support_radius(physics.kernel)
+    r2_max = r_max * r_max
     w0 = kernel_value(physics.kernel, 0.0)
-    mass = m[i] * w0
-    volume = m[i] / rho[i] * w0
-    for k in range(start[i], start[i + 1]):
-        j = index[k]
-        if not interacts_as_fluid(physics.walls, kind[j]):
-            continue
-        dx, dz = x[i] - x[j], z[i] - z[j]
-        wij = kernel_value(physics.kernel, math.sqrt(dx * dx + dz * dz))
-        mass += m[j] * wij
-        volume += m[j] / rho[j] * wij
-    rates.rho_filtered[i] = mass / volume
-
-
-# Particles per task of the parallel driver. Each task takes the ~30 arrays it reads out of their
-# tuples, and each take is an atomic reference count on a counter shared by all threads: per
-# particle that cost more than the particle's own arithmetic. 64 particles amortise it and still
-# leave hundreds of tasks to balance between threads.
-BLOCK = 64
-
-
-@njit(cache=True)
-def _pass_over_block(pass_, physics, particles, start, index, rates, first, last):
-    # a serial loop: the pass is inlined here, where writes through tuple attributes are safe
     for i in range(first, last):
-        particle_pass(pass_, physics, particles, start, index, rates, i)
+        if kind[i] != FLUID:
+            rho_filtered[i] = rho[i]
+            continue
+        mass = m[i] * w0
+        volume = m[i] / rho[i] * w0
+        for k in range(start[i], start[i + 1]):
+            j = np.uint64(index[k])
+            dx, dz = x[i] - x[j], z[i] - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2_max or not interacts_as_fluid(physics.walls, kind[j]):
+                continue
+            wij = kernel_value(physics.kernel, math.sqrt(r2))
+            mass += m[j] * wij
+            volume += m[j] / rho[j] * wij
+        rho_filtered[i] = mass / volume
+
+
+# Particles per task of the parallel driver: enough to amortise a task's taking its arrays out of
+# their tuples, few enough to leave hundreds of tasks to balance between threads.
+BLOCK = 64
 
 
 @njit(parallel=True, cache=True)
@@ -285,14 +405,14 @@ def _for_each_particle(
     rates,
 ):
     # The terms arrive one by one and Physics is rebuilt inside the loop: numba's parallel
-    # lowering cannot pass a tuple nested in a tuple into the loop body.
+    # lowering cannot pass a tuple nested in a tuple into the loop body. The pass itself is a
+    # call, not inlined: its writes through tuple attributes would be dropped in a prange body.
     n = particles.x.size
     for block in prange((n + BLOCK - 1) // BLOCK):
         physics = Physics(kernel, eos, viscosity, turbulence, walls, diffusion, h, eta2, gx, gz)
         first = block * BLOCK
-        _pass_over_block(
-            pass_, physics, particles, start, index, rates, first, min(first + BLOCK, n)
-        )
+        last = min(first + BLOCK, n)
+        particle_pass(pass_, physics, particles, start, index, rates, first, last)
 
 
 def run_pass(
@@ -315,13 +435,27 @@ def shepard_filter(physics: Physics, particles: Particles, start, index, rates: 
 
 
 def evaluate_rates(
-    physics: Physics, particles: Particles, start: np.ndarray, index: np.ndarray, rates: Rates
+    physics: Physics,
+    particles: Particles,
+    start: np.ndarray,
+    index: np.ndarray,
+    rates: Rates,
+    pairs: PairScratch | None = None,
 ) -> None:
-    """One force evaluation: EOS, SPS stress (if the scene has it), momentum and continuity."""
+    """One force evaluation: EOS, SPS stress (if the scene has it), momentum and continuity.
+
+    ``pairs``: a :class:`PairScratch` for at least ``index.size`` pairs and all particles, used
+    when the scene has SPS (allocated here if not given; a caller that evaluates often keeps one,
+    since fresh memory costs a page fault per 512 pairs).
+    """
     run_pass(EquationOfStatePass(), physics, particles, start, index, rates)
     if uses_strain_rate_py(physics.turbulence):
-        run_pass(StrainRatePass(), physics, particles, start, index, rates)
-    run_pass(RatesPass(), physics, particles, start, index, rates)
+        if pairs is None or pairs.index.size < index.size or pairs.count.size != rates.p.size:
+            pairs = allocate_pair_scratch(rates.p.size, index.size)
+        run_pass(StrainRatePass(*pairs), physics, particles, start, index, rates)
+    else:
+        pairs = _NO_PAIRS
+    run_pass(RatesPass(*pairs), physics, particles, start, index, rates)
 
 
 def uses_strain_rate_py(turbulence: Any) -> bool:

@@ -81,8 +81,13 @@ def predictor_corrector_finish(old, rates, dt, evolves, wall_rho_min, half) -> N
 
 @njit(parallel=True, cache=True)
 def symplectic_finish(old, rates, dt, evolves, wall_rho_min, half) -> None:
-    """v^(n+1) = v^n + dt F^1/2, r^(n+1) = r^1/2 + dt/2 v^(n+1), rho^(n+1) = rho^n + dt D^1/2
-    (position Verlet, as in DualSPHysics). Writes the new state into ``old``."""
+    """Symplectic position Verlet (DualSPHysics): v^(n+1) = v^n + dt F^1/2,
+    r^(n+1) = r^1/2 + dt/2 v^(n+1), and the density integrated exactly for a constant
+    relative rate eps = -(D^1/2 / rho^1/2) dt: rho^(n+1) = rho^n (2 - eps) / (2 + eps).
+
+    Positions and velocities then take the same values as the predictor-corrector's (both are
+    r^n + dt v^n + dt^2/2 F^1/2 and v^n + dt F^1/2); the schemes differ in the density update,
+    which here stays positive for any step. Writes the new state into ``old``."""
     x = old.x
     z = old.z
     u = old.u
@@ -94,6 +99,7 @@ def symplectic_finish(old, rates, dt, evolves, wall_rho_min, half) -> None:
     drho = rates.drho
     x_half = half.x
     z_half = half.z
+    rho_half = half.rho
     for i in prange(x.size):
         if kind[i] == FLUID:
             u[i] = u[i] + dt * ax[i]
@@ -101,7 +107,8 @@ def symplectic_finish(old, rates, dt, evolves, wall_rho_min, half) -> None:
             x[i] = x_half[i] + 0.5 * dt * u[i]
             z[i] = z_half[i] + 0.5 * dt * w[i]
         if evolves[i]:
-            rho[i] = _clamp_wall(rho[i] + dt * drho[i], kind[i], wall_rho_min)
+            eps = -drho[i] / rho_half[i] * dt
+            rho[i] = _clamp_wall(rho[i] * (2.0 - eps) / (2.0 + eps), kind[i], wall_rho_min)
 
 
 INTEGRATORS = {

@@ -10,8 +10,8 @@ import pytest
 
 from sphflume.diagnostics.overtopping import (
     OvertoppingLine,
-    event_starts,
     eurotop_2018,
+    event_starts,
     mean_overtopping,
     wave_starts,
 )

@@ -1,0 +1,217 @@
+"""Solver throughput: particle-steps per second of fixed scenes on 1 and 2 threads.
+
+Scenes: the dam break (cases/dam_break.toml) at about 5 k, 20 k and 80 k particles (only
+``numerics.particle_spacing`` changes: a/34, a/82, a/180 with a = 0.05715 m the column width),
+and Saville's configuration 1 (cases/saville/config1.toml) at dx = 0.05 m (~20 k particles)
+with its own physics (quadratic kernel, laminar + SPS, repulsive walls, predictor-corrector).
+
+Each (scene, threads) pair runs in a subprocess of its own with NUMBA_NUM_THREADS set, since
+numba fixes its thread pool when it starts. There the scene is compiled (or loaded from numba's
+cache) by ``warm_up``, whose time is reported; then a fixed number of steps from the initial state
+is timed, three times on a fresh model each, and the median is reported. A step is counted once
+however many force evaluations it makes (two for both integrators); the particle count includes
+wall particles.
+
+    python scripts/bench.py                         # full table on stdout
+    python scripts/bench.py --markdown bench.md     # and into a file
+    python scripts/bench.py --quick                 # smoke run: small scenes, few steps
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COLUMN_WIDTH = 0.05715  # a of the dam break [m]
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    case: str
+    overrides: tuple[str, ...] = ()
+
+
+def _dam_break(n_across: int, label: str) -> Scene:
+    spacing = COLUMN_WIDTH / n_across
+    return Scene(
+        f"dam break {label} (dx = a/{n_across})",
+        "cases/dam_break.toml",
+        (f"numerics.particle_spacing={spacing!r}",),
+    )
+
+
+SCENES = {
+    "dam5k": _dam_break(34, "5k"),
+    "dam20k": _dam_break(82, "20k"),
+    "dam80k": _dam_break(180, "80k"),
+    "saville20k": Scene("Saville config 1 (dx = 0.05 m)", "cases/saville/config1.toml"),
+}
+QUICK_SCENES = ("dam5k", "saville20k")
+
+
+def measure(scene: Scene, steps: int, repeats: int) -> dict:
+    """Compile and time ``scene`` in this process (the worker side)."""
+    import numba
+
+    from sphflume.build import build_setup
+    from sphflume.case.io import read_case
+    from sphflume.simulation import make_model, warm_up
+
+    setup = build_setup(read_case(ROOT / scene.case, overrides=scene.overrides))
+    compile_time = warm_up(setup)
+    times, simulated, evaluations, builds = [], [], [], []
+    for _ in range(repeats):
+        model = make_model(setup)
+        t = 0.0
+        started = time.perf_counter()
+        for _ in range(steps):
+            dt = model.rates_and_timestep(t)
+            model.advance(t, dt)
+            t += dt
+        times.append(time.perf_counter() - started)
+        simulated.append(t)
+        evaluations.append(model.force_evaluations / model.steps)
+        builds.append(model.neighbours.builds)
+    k = times.index(statistics.median_low(times))  # the median run, all numbers from it
+    n = int(model.particles.x.size)
+    return {
+        "particles": n,
+        "threads": numba.get_num_threads(),
+        "evaluations_per_step": evaluations[k],
+        "compile_s": compile_time,
+        "seconds": times[k],
+        "particle_steps_per_s": n * steps / times[k],
+        "wall_per_simulated_s": times[k] / simulated[k],
+        "steps": steps,
+        "list_builds": builds[k],
+        "all_seconds": times,
+    }
+
+
+def run_worker(key: str, threads: int, steps: int, repeats: int) -> dict:
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads))
+    command = [
+        sys.executable,
+        __file__,
+        "--worker",
+        key,
+        "--steps",
+        str(steps),
+        "--repeats",
+        str(repeats),
+    ]
+    done = subprocess.run(command, env=env, capture_output=True, text=True, cwd=ROOT)
+    if done.returncode != 0:
+        raise RuntimeError(f"{key} on {threads} threads failed:\n{done.stderr}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def machine() -> dict:
+    model = platform.processor() or "unknown CPU"
+    physical = None
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            key, _, value = line.partition(":")
+            if key.strip() == "model name":
+                model = value.strip()
+            elif key.strip() == "cpu cores" and physical is None:
+                physical = int(value)
+    except OSError:
+        pass
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=ROOT,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+        commit += " (with uncommitted changes)" if dirty else ""
+    except (OSError, subprocess.CalledProcessError):
+        commit = "unknown"
+    import numba
+
+    return {
+        "cpu": model,
+        "logical_cpus": os.cpu_count(),
+        "cores": physical,
+        "commit": commit,
+        "python": platform.python_version(),
+        "numba": numba.__version__,
+    }
+
+
+def markdown(info: dict, rows: list[tuple[Scene, dict]], steps: int, repeats: int) -> str:
+    cores = f"{info['cores']} cores, " if info["cores"] else ""
+    lines = [
+        "# sphflume benchmark",
+        "",
+        f"- machine: {info['cpu']} ({cores}{info['logical_cpus']} logical CPUs)",
+        f"- commit: {info['commit']}; Python {info['python']}, numba {info['numba']}",
+        f"- {steps} steps from the initial state, median of {repeats} runs; a step with its "
+        "force evaluations counts once; compile = warm_up (numba cache as found)",
+        "",
+        "| scene | particles | threads | evaluations/step | compile (s) | particle-steps/s "
+        "| wall s per simulated s | ms/step | steps timed | list builds |",
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for scene, r in rows:
+        lines.append(
+            f"| {scene.name} | {r['particles']:,} | {r['threads']} "
+            f"| {r['evaluations_per_step']:g} | {r['compile_s']:.2f} "
+            f"| {r['particle_steps_per_s'] / 1e6:.2f} M | {r['wall_per_simulated_s']:,.0f} "
+            f"| {1e3 * r['seconds'] / r['steps']:.2f} | {r['steps']} | {r['list_builds']} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="smoke run: 2 scenes, 5 steps, once")
+    parser.add_argument("--steps", type=int, help="steps timed per run (default 100; quick 5)")
+    parser.add_argument("--repeats", type=int, help="runs per measurement (default 3; quick 1)")
+    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--scenes", nargs="+", choices=sorted(SCENES), help="default: all")
+    parser.add_argument("--markdown", type=Path, help="also write the table to this file")
+    parser.add_argument("--worker", choices=sorted(SCENES), help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    steps = args.steps or (5 if args.quick else 100)
+    repeats = args.repeats or (1 if args.quick else 3)
+    if args.worker:
+        print(json.dumps(measure(SCENES[args.worker], steps, repeats)))
+        return
+    keys = args.scenes or (QUICK_SCENES if args.quick else tuple(SCENES))
+    rows = []
+    for key in keys:
+        for threads in args.threads:
+            result = run_worker(key, threads, steps, repeats)
+            rows.append((SCENES[key], result))
+            print(
+                f"{SCENES[key].name}, {threads} thread(s): "
+                f"{result['particle_steps_per_s'] / 1e6:.2f} M particle-steps/s",
+                file=sys.stderr,
+            )
+    table = markdown(machine(), rows, steps, repeats)
+    print(table, end="")
+    if args.markdown:
+        args.markdown.write_text(table, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
