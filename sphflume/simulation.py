@@ -21,7 +21,7 @@ from sphflume.build import Setup, domain_box, initial_particles, make_physics
 from sphflume.diagnostics.recorder import Recorder
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PvdCollection
-from sphflume.physics.walls import DynamicWalls
+from sphflume.physics.walls import DynamicWalls, wall_reach2
 from sphflume.sph.kernels import support_radius
 from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
 from sphflume.sph.rates import (
@@ -81,7 +81,8 @@ class Model:
         self.finish = INTEGRATORS[integrator]
         self.shepard_interval = shepard_interval
         self.motion = motion
-        self.radius = support_radius(physics.kernel)
+        # the search reaches the kernel support and the repulsive walls' slightly longer range
+        self.radius = max(support_radius(physics.kernel), math.sqrt(wall_reach2(physics.walls)))
         skin = NEIGHBOUR_SKIN * self.radius
         self.grid = make_cell_grid(*box, cell_size=self.radius + skin)
         self.neighbours = VerletList(self.grid, self.radius, skin)

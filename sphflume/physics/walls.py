@@ -56,6 +56,15 @@ def boundary_acceleration(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
     """
 
 
+@role
+def wall_reach2(walls):
+    """Squared distance within which a wall particle exerts its wall force (0: no wall force).
+
+    The repulsive force acts for psi < 2h and |xi| < db, so up to sqrt(4 h^2 + db^2): a little
+    beyond the kernel support, and the neighbour search must reach that far.
+    """
+
+
 @interacts_as_fluid.implements(RepulsiveWalls)
 def _repulsive_interacts(walls, kind_j):
     return kind_j == FLUID
@@ -87,6 +96,16 @@ def _repulsive_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
     along = 0.5 * (1.0 + math.cos(math.pi * xi / walls.db))
     force = walls.A * (1.0 - q) / math.sqrt(q) * along * (eps_z + eps_u)
     return force * nx_j, force * nz_j
+
+
+@wall_reach2.implements(RepulsiveWalls)
+def _repulsive_reach2(walls):
+    return 4.0 * walls.h * walls.h + walls.db * walls.db
+
+
+@wall_reach2.implements(DynamicWalls)
+def _dynamic_reach2(walls):
+    return 0.0
 
 
 @interacts_as_fluid.implements(DynamicWalls)

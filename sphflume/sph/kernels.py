@@ -197,14 +197,6 @@ def support_radius(kernel: Kernel) -> float:
     return 2.0 * kernel.h
 
 
-def _python_dispatch(role_stub, kernel, r):
-    """Run a role's implementation in plain Python (the stubs' body outside jitted code)."""
-    implementation = role_stub.implementations.get(type(kernel))
-    if implementation is None:
-        raise TypeError(f"{role_stub.__name__}: not a kernel term: {kernel!r}")
-    return implementation(kernel, r)
-
-
 @role
 def kernel_value(kernel: Kernel, r: float) -> float:
     """Kernel value W(r, h) [1/m^2], zero for r >= 2h.
@@ -216,7 +208,6 @@ def kernel_value(kernel: Kernel, r: float) -> float:
     r : float
         Distance between the two particles [m], >= 0.
     """
-    return _python_dispatch(kernel_value, kernel, r)
 
 
 @role
@@ -234,7 +225,6 @@ def kernel_gradient_factor(kernel: Kernel, r: float) -> float:
     r : float
         Distance between the two particles [m], >= 0.
     """
-    return _python_dispatch(kernel_gradient_factor, kernel, r)
 
 
 # The implementations repeat the stubs' annotations verbatim: numba compares the typing and the

@@ -21,7 +21,12 @@ from numba import njit, prange
 from sphflume.physics.density import density_diffusion
 from sphflume.physics.eos import pressure_and_sound_speed
 from sphflume.physics.viscosity import sps_stress, uses_strain_rate, viscous_acceleration
-from sphflume.physics.walls import boundary_acceleration, evolves_density, interacts_as_fluid
+from sphflume.physics.walls import (
+    boundary_acceleration,
+    evolves_density,
+    interacts_as_fluid,
+    wall_reach2,
+)
 from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
 from sphflume.sph.terms import role
 
@@ -215,6 +220,7 @@ def _strain_rate_stress(pass_, physics, particles, start, index, rates, first, l
     pair_count = pass_.pair_count
     r_max = support_radius(physics.kernel)
     r2_max = r_max * r_max
+    wall_r2 = wall_reach2(physics.walls)
     for i in range(first, last):
         dudx = dudz = dwdx = dwdz = 0.0
         fluid = kind[i] == FLUID
@@ -225,10 +231,10 @@ def _strain_rate_stress(pass_, physics, particles, start, index, rates, first, l
                 j = np.uint64(index[k])
                 dx, dz = x_i - x[j], z_i - z[j]
                 r2 = dx * dx + dz * dz
-                if r2 >= r2_max:
-                    continue
                 F = 0.0
                 if interacts_as_fluid(physics.walls, kind[j]):
+                    if r2 >= r2_max:
+                        continue
                     F = kernel_gradient_factor(physics.kernel, math.sqrt(r2))
                     if fluid:
                         vF_j = m[j] * inv_rho[j] * F  # (m_j / rho_j) F_ij
@@ -237,6 +243,8 @@ def _strain_rate_stress(pass_, physics, particles, start, index, rates, first, l
                         dudz -= vF_j * du * dz
                         dwdx -= vF_j * dw * dx
                         dwdz -= vF_j * dw * dz
+                elif r2 >= wall_r2:
+                    continue
                 pair_index[slot] = index[k]
                 pair_factor[slot] = F
                 slot += 1
@@ -277,6 +285,7 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
     pair_factor = pass_.pair_factor
     r_max = support_radius(physics.kernel)
     r2_max = r_max * r_max
+    wall_r2 = wall_reach2(physics.walls)
     compacted = uses_strain_rate(physics.turbulence)  # a compile-time constant
     neighbours = pass_.pair_index if compacted else index
     for i in range(first, last):
@@ -293,10 +302,10 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
                 j = np.uint64(neighbours[k])
                 dx, dz = x_i - x[j], z_i - z[j]
                 r2 = dx * dx + dz * dz
-                if r2 >= r2_max:  # never, over the compacted pairs
-                    continue
                 du, dw = u_i - u[j], w_i - w[j]
                 if interacts_as_fluid(physics.walls, kind[j]):
+                    if r2 >= r2_max:  # never, over the compacted pairs
+                        continue
                     if compacted:
                         F = pair_factor[k]
                     else:
@@ -334,7 +343,7 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
                         )
                         ax += -pressure_ij * dx + vx + sx
                         az += -pressure_ij * dz + vz + sz
-                elif moves:
+                elif moves and r2 < wall_r2:
                     bx, bz = boundary_acceleration(
                         physics.walls, kind[j], dx, dz, du, dw, nx[j], nz[j], z_i
                     )
@@ -449,15 +458,10 @@ def evaluate_rates(
     since fresh memory costs a page fault per 512 pairs).
     """
     run_pass(EquationOfStatePass(), physics, particles, start, index, rates)
-    if uses_strain_rate_py(physics.turbulence):
+    if uses_strain_rate(physics.turbulence):
         if pairs is None or pairs.index.size < index.size or pairs.count.size != rates.p.size:
             pairs = allocate_pair_scratch(rates.p.size, index.size)
         run_pass(StrainRatePass(*pairs), physics, particles, start, index, rates)
     else:
         pairs = _NO_PAIRS
     run_pass(RatesPass(*pairs), physics, particles, start, index, rates)
-
-
-def uses_strain_rate_py(turbulence: Any) -> bool:
-    """Whether the strain-rate pass must run (decided in Python, once per evaluation)."""
-    return bool(uses_strain_rate.implementations[type(turbulence)](turbulence))

@@ -10,6 +10,7 @@ module-level jitted function: one cached specialisation per combination of term 
 
 from __future__ import annotations
 
+import functools
 import inspect
 from collections.abc import Callable
 from typing import Any
@@ -21,7 +22,9 @@ def role(stub: Callable[..., Any]) -> Callable[..., Any]:
     """Make ``stub`` a role: jitted callers get the implementation registered for the term's type.
 
     The first argument of a role is always the term. Register implementations with
-    ``@stub.implements(TermClass)``; the implementation has the stub's signature.
+    ``@stub.implements(TermClass)``; the implementation has the stub's signature. Called from
+    plain Python (set-up code, tests, ``NUMBA_DISABLE_JIT=1``) the role runs the same
+    implementation, chosen by ``type(term)``.
     """
     implementations: dict[type, Callable[..., Any]] = {}
 
@@ -39,9 +42,17 @@ def role(stub: Callable[..., Any]) -> Callable[..., Any]:
             raise TypeError(f"{stub.__name__}: no implementation for {term}; known: {known}")
         return implementations[term_class]
 
+    @functools.wraps(stub)
+    def dispatch(term, *args):
+        implementation = implementations.get(type(term))
+        if implementation is None:
+            known = ", ".join(sorted(c.__name__ for c in implementations))
+            raise TypeError(f"{stub.__name__}: no implementation for {term!r}; known: {known}")
+        return implementation(term, *args)
+
     # numba matches the typing function's signature against the implementation's
     select.__signature__ = inspect.signature(stub)
-    overload(stub, jit_options={"cache": True})(select)
-    stub.implements = implements
-    stub.implementations = implementations
-    return stub
+    overload(dispatch, jit_options={"cache": True})(select)
+    dispatch.implements = implements
+    dispatch.implementations = implementations
+    return dispatch

@@ -168,7 +168,7 @@ def test_python_role_calls_equal_jitted_ones(name: str) -> None:
 
 
 def test_roles_reject_a_term_that_is_not_a_kernel() -> None:
-    with pytest.raises(TypeError, match="not a kernel"):
+    with pytest.raises(TypeError, match="no implementation"):
         kernel_value((1.0, 2.0), 0.5)
 
 

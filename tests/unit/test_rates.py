@@ -16,6 +16,8 @@ comparison: the laminar viscosity is 1000 times water's and velocities are of or
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -37,6 +39,7 @@ from tests import naive
 
 DX = 0.01  # particle spacing [m]
 H = 1.3 * DX
+REACH = math.sqrt(4.0 * H * H + DX * DX)  # the repulsive wall force range, db = dx
 ETA2 = 0.01 * H * H
 RHO0 = 1000.0
 C0 = 20.0
@@ -148,7 +151,7 @@ def make_terms(
         wall_db=DX,
         still_water_level=SWL,
         wall_h0=H0,
-        wall_cutoff=2.0 * H,  # the neighbour list's radius: see the xfail test below
+        wall_cutoff=None,  # the documented range sqrt(4h^2 + db^2)
         delta=DELTA if delta else None,
         gravity=G,
     )
@@ -159,10 +162,11 @@ def particles_of(scene: naive.Scene) -> Particles:
     return Particles(*(np.array(a, copy=True) for a in scene))
 
 
-def neighbours(particles: Particles) -> tuple[np.ndarray, np.ndarray]:
+def neighbours(particles: Particles, radius: float = REACH) -> tuple[np.ndarray, np.ndarray]:
+    """The list the Model builds: the kernel support and the repulsive walls' reach."""
     x, z = particles.x, particles.z
-    grid = make_cell_grid(x.min(), x.max(), z.min(), z.max(), 2.0 * H)
-    return build_neighbour_list(grid, x, z, 2.0 * H)
+    grid = make_cell_grid(x.min(), x.max(), z.min(), z.max(), radius)
+    return build_neighbour_list(grid, x, z, radius)
 
 
 def solver_rates(physics: Physics, scene: naive.Scene) -> Rates:
@@ -225,16 +229,11 @@ def test_the_wall_scene_has_wall_pairs_beyond_2h() -> None:
     scene = make_scene("repulsive", seed=1)
     _, params = make_terms("cubic_spline", "laminar", "repulsive", False)
     documented = naive.reference_rates(scene, dict(params, wall_cutoff=None))
-    truncated = naive.reference_rates(scene, params)
+    truncated = naive.reference_rates(scene, dict(params, wall_cutoff=2.0 * H))
     jump = np.hypot(documented["ax"] - truncated["ax"], documented["az"] - truncated["az"])
     assert jump.max() > 1.0  # m/s^2, with A = 0.01 c0^2/h = 308 m/s^2 here
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the repulsive wall force is only evaluated for pairs closer than the neighbour "
-    "radius 2h, while the RepulsiveWalls formula reaches sqrt(4h^2 + db^2)",
-)
 def test_repulsive_wall_force_reaches_its_documented_range() -> None:
     scene = make_scene("repulsive", seed=1)
     physics, params = make_terms("cubic_spline", "laminar", "repulsive", False)
