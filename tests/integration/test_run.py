@@ -113,3 +113,23 @@ def test_an_existing_run_is_not_overwritten(runs, cases_dir) -> None:
     assert result.returncode == 2
     assert "--overwrite" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_the_sps_and_paddle_path_does_not_depend_on_the_thread_count(tmp_path, data_dir) -> None:
+    """The flat flume takes the SPS pair path, repulsive walls and a moving paddle."""
+    outputs = []
+    for threads in (1, 2):
+        out = tmp_path / f"flume{threads}"
+        extra = ["--set", "run.duration=0.01", "--set", "output.snapshot_interval=0.01"]
+        result = run_cli(data_dir / "flat_flume.toml", out, threads, *extra)
+        assert result.returncode == 0, result.stderr
+        outputs.append(read_vtu(out / pvd_entries(out / "particles.pvd")[-1][1]))
+    one, two = outputs
+    np.testing.assert_array_equal(
+        vtk_to_numpy(one.GetPoints().GetData()), vtk_to_numpy(two.GetPoints().GetData())
+    )
+    for name in ("velocity", "pressure", "density"):
+        np.testing.assert_array_equal(
+            vtk_to_numpy(one.GetPointData().GetArray(name)),
+            vtk_to_numpy(two.GetPointData().GetArray(name)),
+        )

@@ -72,3 +72,14 @@ def test_hydrostatic_start_gives_rho0_g_depth(cases_dir, walls: str) -> None:
     fluid = particles.kind == 0
     assert p[fluid].max() == pytest.approx(deepest, rel=0.05)  # the bottom row, dx/2 up
     assert np.all(particles.u == 0.0) and np.all(particles.w == 0.0)
+
+
+def test_pressure_and_sound_speed_in_one_power_match_the_separate_formulas() -> None:
+    from sphflume.physics.eos import pressure_and_sound_speed
+
+    for gamma in (7.0, 1.4, 3.0):
+        eos = make_tait_eos(1000.0, 30.0, gamma)
+        for rho in (980.0, 1000.0, 1003.7, 1050.0):
+            p, c = pressure_and_sound_speed(eos, rho)
+            assert p == pytest.approx(pressure(eos, rho), rel=1e-12, abs=1e-9)
+            assert c == pytest.approx(sound_speed(eos, rho), rel=1e-12)

@@ -273,3 +273,32 @@ def test_identical_results_with_one_and_two_threads(tmp_path: Path) -> None:
     start, index = build_neighbour_list(grid, data["x"], data["z"], 0.06)
     np.testing.assert_array_equal(start, data["start_1"])
     np.testing.assert_array_equal(index, data["index_1"])
+
+
+def test_verlet_list_is_rebuilt_only_when_a_particle_moved_half_the_skin() -> None:
+    from sphflume.sph.neighbours import VerletList
+
+    rng = np.random.default_rng(5)
+    x, z = rng.uniform(0.0, 1.0, 400), rng.uniform(0.0, 0.5, 400)
+    radius, skin = 0.1, 0.02
+    grid = make_cell_grid(0.0, 1.0, 0.0, 0.5, radius + skin)
+    verlet = VerletList(grid, radius, skin)
+    verlet.update(x, z)
+    assert verlet.builds == 1
+    moved = x.copy()
+    moved[7] += 0.45 * skin  # less than half the skin: the list still holds every pair < radius
+    start, index = verlet.update(moved, z)
+    assert verlet.builds == 1
+    exact = naive.brute_force_neighbours(moved, z, radius)
+    for i in range(x.size):
+        listed = set(index[start[i] : start[i + 1]].tolist())
+        assert exact[i] <= listed
+    moved[7] += 0.1 * skin  # now more than half the skin
+    verlet.update(moved, z)
+    assert verlet.builds == 2
+    verlet.invalidate()
+    verlet.update(moved, z)
+    assert verlet.builds == 3
+    moved[3] = np.nan
+    verlet.update(moved, z)
+    assert verlet.builds == 4
