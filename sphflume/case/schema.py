@@ -158,7 +158,9 @@ class Numerics(Section):
         1.3, ge=1.0, le=2.5, description="h/dx; SPHysics uses 0.92*sqrt(2) = 1.30 (-)."
     )
     kernel: Literal["quadratic", "cubic_spline", "wendland_c2"] = Field(
-        "quadratic", description="Smoothing kernel; all have support 2h."
+        "wendland_c2",
+        description="Smoothing kernel; all have support 2h. Default Wendland C2: in a flat flume "
+        "it keeps waves markedly better than the quadratic kernel of SPHysics.",
     )
     integrator: Literal["predictor_corrector", "symplectic"] = Field(
         "predictor_corrector", description="Time integration scheme."

@@ -1,6 +1,7 @@
 """Validation: water at rest in a closed tank stays at rest (DESIGN section 3.3).
 
-Case: cases/hydrostatic_tank.toml (1 m deep, 1 m long, dx = 0.05 m, dynamic walls, delta-SPH,
+Case: cases/hydrostatic_tank.toml (1 m deep, 1 m long, dx = 0.05 m, Wendland C2, dynamic walls,
+delta-SPH,
 artificial viscosity alpha = 0.1, c0 = 20 sqrt(g H)). After 5 s:
 - the pressure at the bed (fluid particles within 1.5 dx of it, Shepard-free mean) within 3 % of
   rho0 g H;
