@@ -43,8 +43,12 @@ def flume_case(dx: float, extra: dict) -> dict:
             "shape": {"kind": "polyline", "points": [[0.0, 0.0], [length, 0.0]]},
         },
         "numerics": {"particle_spacing": dx},
-        "wavemaker": {"kind": "piston", "wave_height": HEIGHT, "period": PERIOD,
-                      "ramp_periods": 1.0},
+        "wavemaker": {
+            "kind": "piston",
+            "wave_height": HEIGHT,
+            "period": PERIOD,
+            "ramp_periods": 1.0,
+        },
         "gauges": [{"name": f"L{n}", "x": n * L} for n in range(1, 5)],
         "output": {"snapshot_interval": 2.0, "probe_interval": 0.01},
         "run": {"duration": 0.0},
@@ -106,12 +110,18 @@ def main() -> None:
         run = sphflume.run(validate_case(case), out, threads=args.threads, overwrite=True)
         wall = time.perf_counter() - started
         result = measure(out, case)
-        result.update(dx=dx, H_over_dx=HEIGHT / dx, wall_s=wall,
-                      particles=run.summary["particles"]["total"], status=run.summary["status"])
+        result.update(
+            dx=dx,
+            H_over_dx=HEIGHT / dx,
+            wall_s=wall,
+            particles=run.summary["particles"]["total"],
+            status=run.summary["status"],
+        )
         results.append(result)
         print(json.dumps(result))
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                            text=True).stdout.strip()
+    commit = subprocess.run(
+        ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
     lines = [
         f"Wave-height decay, flat flume d = {DEPTH} m, T = {PERIOD} s, H = {HEIGHT} m "
         f"(machine: {platform.processor() or platform.machine()}, commit {commit}):",
@@ -121,8 +131,10 @@ def main() -> None:
     ]
     for r in results:
         heights = ", ".join(f"{g['H'] / HEIGHT:.3f}" for g in r["gauges"])
-        lines.append(f"| {r['dx']:g} | {r['H_over_dx']:.1f} | {r['particles']} | {heights} | "
-                     f"{r['decay_per_wavelength']:+.3f} | {r['wall_s']:.0f} |")
+        lines.append(
+            f"| {r['dx']:g} | {r['H_over_dx']:.1f} | {r['particles']} | {heights} | "
+            f"{r['decay_per_wavelength']:+.3f} | {r['wall_s']:.0f} |"
+        )
     table = "\n".join(lines)
     print(table)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -136,8 +148,12 @@ def main() -> None:
         fig, ax = plt.subplots(figsize=(6, 4))
         for r in results:
             xs = [g["x_over_L"] for g in r["gauges"]]
-            ax.plot(xs, [g["H"] / HEIGHT for g in r["gauges"]], "o-",
-                    label=f"H/dx = {r['H_over_dx']:.1f}")
+            ax.plot(
+                xs,
+                [g["H"] / HEIGHT for g in r["gauges"]],
+                "o-",
+                label=f"H/dx = {r['H_over_dx']:.1f}",
+            )
         ax.axhline(1.0, color="k", lw=0.8)
         ax.set_xlabel("distance from the paddle x/L")
         ax.set_ylabel("H / H_target (Biesel)")

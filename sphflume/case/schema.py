@@ -276,7 +276,11 @@ class Case(Section):
         default_factory=lambda: LaminarSPSViscosity(kind="laminar_sps"),
         description="Viscosity model: artificial, laminar, laminar_sps or none.",
     )
-    walls: Walls = Field(default_factory=lambda: RepulsiveWalls(kind="repulsive"))
+    walls: Walls = Field(
+        default_factory=lambda: DynamicWalls(kind="dynamic"),
+        description="Wall model: dynamic (default: a fluid at rest starts in equilibrium, waves "
+        "keep their height better) or repulsive (SPHysics, one row of wall particles).",
+    )
     wavemaker: Wavemaker = Field(default_factory=lambda: NoWavemaker(kind="none"))
     gauges: list[Gauge] = Field(default_factory=list)
     pressure_probes: list[PressureProbe] = Field(default_factory=list)

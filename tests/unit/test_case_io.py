@@ -236,11 +236,14 @@ def test_shipped_cases_read(path: Path) -> None:
 
 def test_defaults_fill_in() -> None:
     data = _tank()
-    del data["viscosity"]
+    for section in ("viscosity", "walls", "fluid"):
+        data.pop(section, None)
+    data["numerics"].pop("density_treatment", None)
     case = validate_case(data)
     assert case.fluid.density == 1000.0
     assert isinstance(case.viscosity, LaminarSPSViscosity)
-    assert case.walls.kind == "repulsive"
+    assert case.walls.kind == "dynamic"
+    assert case.numerics.kernel == "wendland_c2"
     assert case.numerics.density_treatment.kind == "shepard"
     assert case.wavemaker.kind == "none"
     assert case.gauges == [] and case.overtopping is None

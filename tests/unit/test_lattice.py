@@ -240,7 +240,7 @@ def test_wall_particles_cover_the_lines_at_most_dx_apart(path: Path, dx: float) 
 
 
 def test_tank_wall_particles_cover_the_tank() -> None:
-    setup = tank(1.0, 1.0, 0.07)
+    setup = tank(1.0, 1.0, 0.07, walls={"kind": "repulsive"})
     line = np.array([(0.0, 1.5), (0.0, 0.0), (1.0, 0.0), (1.0, 1.5)])
     assert _coverage(setup.lattice, WALL, line, 0.07) <= 0.5 * 0.07 * (1 + 1e-9)
     assert setup.lattice.count["paddle"] == 0

@@ -1,15 +1,16 @@
 """Validation: dam break on a dry bed against Martin & Moyce (1952), DESIGN section 3.3.
 
 Case: cases/dam_break.toml (a = 0.05715 m, column a x 2a, dx = a/20, Wendland C2 kernel,
-dynamic walls, delta-SPH, alpha = 0.05, c0 = 20 sqrt(g 2a)). The surge front is the largest x of the fluid particles,
-sampled from the snapshots (every 0.01 s) and interpolated to the data's T* = t sqrt(2 g / a).
+dynamic walls, delta-SPH, alpha = 0.05, c0 = 20 sqrt(g 2a)). The surge front is the largest x
+of the fluid particles, sampled from the snapshots (every 0.01 s) and interpolated to the
+data's T* = t sqrt(2 g / a).
 
 Measured (README, with machine and commit): the front leads the data at every point with
-T* <= 3, RMS relative error 8.5 % (quadratic kernel: 7.6 %, and 11.6 % at dx = a/40). The issue's target of 5 % is NOT met: the
-front converges to a position about 10 % ahead of the data, the known lead of a simulated
-instantaneous release over the experiment, whose gate took time to lift (DESIGN section 3.3).
-This test guards the measured behaviour (leads the data, RMS below 10 %) and is not a claim that
-the 5 % target holds.
+T* <= 3, RMS relative error 8.5 % (quadratic kernel: 7.6 %, and 11.6 % at dx = a/40). The
+issue's target of 5 % is NOT met: the front converges to a position about 10 % ahead of the
+data, the known lead of a simulated instantaneous release over the experiment, whose gate took
+time to lift (DESIGN section 3.3). This test guards the measured behaviour (leads the data, RMS
+below 10 %) and is not a claim that the 5 % target holds.
 """
 
 from __future__ import annotations
