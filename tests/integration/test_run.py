@@ -52,6 +52,18 @@ def read_vtu(path: Path):
     return reader.GetOutput()
 
 
+def assert_same_snapshot(one, two) -> None:
+    """Bit-identical positions, velocities, pressures and densities."""
+    np.testing.assert_array_equal(
+        vtk_to_numpy(one.GetPoints().GetData()), vtk_to_numpy(two.GetPoints().GetData())
+    )
+    for name in ("velocity", "pressure", "density"):
+        np.testing.assert_array_equal(
+            vtk_to_numpy(one.GetPointData().GetArray(name)),
+            vtk_to_numpy(two.GetPointData().GetArray(name)),
+        )
+
+
 def pvd_entries(path: Path) -> list[tuple[float, str]]:
     parser = vtk.vtkXMLDataParser()
     parser.SetFileName(str(path))
@@ -97,15 +109,7 @@ def test_paraview_reads_the_time_series(runs) -> None:
 
 def test_results_do_not_depend_on_the_thread_count(runs) -> None:
     last = pvd_entries(runs[1] / "particles.pvd")[-1][1]
-    one, two = read_vtu(runs[1] / last), read_vtu(runs[2] / last)
-    np.testing.assert_array_equal(
-        vtk_to_numpy(one.GetPoints().GetData()), vtk_to_numpy(two.GetPoints().GetData())
-    )
-    for name in ("velocity", "pressure", "density"):
-        np.testing.assert_array_equal(
-            vtk_to_numpy(one.GetPointData().GetArray(name)),
-            vtk_to_numpy(two.GetPointData().GetArray(name)),
-        )
+    assert_same_snapshot(read_vtu(runs[1] / last), read_vtu(runs[2] / last))
 
 
 def test_an_existing_run_is_not_overwritten(runs, cases_dir) -> None:
@@ -124,12 +128,4 @@ def test_the_sps_and_paddle_path_does_not_depend_on_the_thread_count(tmp_path, d
         result = run_cli(data_dir / "flat_flume.toml", out, threads, *extra)
         assert result.returncode == 0, result.stderr
         outputs.append(read_vtu(out / pvd_entries(out / "particles.pvd")[-1][1]))
-    one, two = outputs
-    np.testing.assert_array_equal(
-        vtk_to_numpy(one.GetPoints().GetData()), vtk_to_numpy(two.GetPoints().GetData())
-    )
-    for name in ("velocity", "pressure", "density"):
-        np.testing.assert_array_equal(
-            vtk_to_numpy(one.GetPointData().GetArray(name)),
-            vtk_to_numpy(two.GetPointData().GetArray(name)),
-        )
+    assert_same_snapshot(*outputs)
