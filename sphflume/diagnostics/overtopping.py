@@ -15,13 +15,14 @@ import numpy as np
 FLUID = 0
 WINDOW_CONVENTION = (
     "waves are counted at the toe gauge from the first one that reaches the structure: wave n "
-    "starts at the n-th zero up-crossing of eta followed by a crest above H/4; the window runs "
-    "from the start of wave first_wave to the start of wave last_wave"
+    "starts at the n-th up-crossing of eta through its running mean over one period that is "
+    "followed by a crest above H/4; the window runs from the start of wave first_wave to the "
+    "start of wave last_wave"
 )
 EVENTS_CONVENTION = (
-    "no toe gauge: waves are counted by overtopping events (volume rising after a pause of at "
-    "least T/2); the window runs from the start of event first_wave to the start of event "
-    "last_wave"
+    "waves are counted by overtopping events (volume rising after a pause of at least T/2; used "
+    "when there is no toe gauge or it shows fewer waves than the window needs); the window runs "
+    "from the start of event first_wave to the start of event last_wave"
 )
 
 
@@ -47,26 +48,48 @@ class OvertoppingLine:
         return self.volume
 
 
-def wave_starts(t: np.ndarray, eta: np.ndarray, wave_height: float) -> list[float]:
-    """Times of zero up-crossings of eta that are followed by a crest above H/4."""
+def wave_starts(t: np.ndarray, eta: np.ndarray, wave_height: float, period: float) -> list[float]:
+    """Times where eta, less its running mean over one period, crosses zero upwards and then
+    reaches a crest above H/4.
+
+    The running mean follows the water level in front of the structure, which drops as water
+    overtops into the basin and moves with wave set-up: against still-water level alone the
+    crests of later waves may never rise above zero.
+    """
+    level = eta - running_mean(t, eta, period)
     starts: list[float] = []
     candidate = None
     crest = -math.inf
     for k in range(1, t.size):
-        if not (math.isfinite(eta[k - 1]) and math.isfinite(eta[k])):
+        if not (math.isfinite(level[k - 1]) and math.isfinite(level[k])):
             continue
-        if eta[k - 1] <= 0.0 < eta[k]:
-            candidate = t[k - 1] + (t[k] - t[k - 1]) * (-eta[k - 1]) / (eta[k] - eta[k - 1])
-            crest = eta[k]
+        if level[k - 1] <= 0.0 < level[k]:
+            candidate = t[k - 1] + (t[k] - t[k - 1]) * (-level[k - 1]) / (level[k] - level[k - 1])
+            crest = level[k]
         elif candidate is not None:
-            crest = max(crest, eta[k])
-            if eta[k - 1] > 0.0 >= eta[k]:
+            crest = max(crest, level[k])
+            if level[k - 1] > 0.0 >= level[k]:
                 if crest >= 0.25 * wave_height:
                     starts.append(float(candidate))
                 candidate = None
     if candidate is not None and crest >= 0.25 * wave_height:
         starts.append(float(candidate))
     return starts
+
+
+def running_mean(t: np.ndarray, values: np.ndarray, window: float) -> np.ndarray:
+    """Centred running mean over ``window`` seconds of a uniformly sampled series (NaN-free:
+    gaps take the series' mean); the ends use the samples available."""
+    if t.size < 2:
+        return np.zeros_like(values)
+    filled = np.where(
+        np.isfinite(values), values, np.nanmean(values) if np.any(np.isfinite(values)) else 0.0
+    )
+    n = max(1, int(round(window / (t[1] - t[0]))))
+    kernel = np.ones(n)
+    total = np.convolve(filled, kernel, mode="same")
+    count = np.convolve(np.ones_like(filled), kernel, mode="same")
+    return total / count
 
 
 def event_starts(t: np.ndarray, volume: np.ndarray, period: float) -> list[float]:
@@ -130,10 +153,12 @@ def mean_overtopping(
     g: float,
 ) -> OvertoppingResult:
     """Q over the window from wave ``first_wave`` to wave ``last_wave`` at the structure."""
+    starts, convention = event_starts(t, volume, period), EVENTS_CONVENTION
     if toe_eta is not None:
-        starts, convention = wave_starts(t, toe_eta, wave_height), WINDOW_CONVENTION
-    else:
-        starts, convention = event_starts(t, volume, period), EVENTS_CONVENTION
+        at_toe = wave_starts(t, toe_eta, wave_height, period)
+        # broken waves at a shallow toe may not read as waves; then the events count them
+        if len(at_toe) >= last_wave or len(at_toe) >= len(starts):
+            starts, convention = at_toe, WINDOW_CONVENTION
     events = event_volumes(t, volume, event_starts(t, volume, period)) if t.size > 1 else []
     if len(starts) < last_wave:
         message = (

@@ -93,9 +93,15 @@ def test_waves_are_counted_by_up_crossings_with_a_crest() -> None:
     period, height = 2.0, 1.0
     eta = 0.5 * height * np.sin(2 * np.pi * (t - 3.0) / period) * (t > 3.0)
     eta += 0.01 * np.sin(2 * np.pi * t / 0.1) * (t < 3.0)  # ripples below H/4 are not waves
-    starts = wave_starts(t, eta, height)
-    assert starts == pytest.approx([3.0 + period * k for k in range(len(starts))], abs=1e-2)
+    starts = wave_starts(t, eta, height, period)
+    expected = [3.0 + period * k for k in range(len(starts))]
+    # the running mean sees the front of the train: the first start is late by a few % of T
+    assert starts[0] == pytest.approx(expected[0], abs=0.06 * period)
+    assert starts[1:] == pytest.approx(expected[1:], abs=1e-2)
     assert len(starts) == 9
+    # a falling mean level (water leaving over the crest) does not hide the waves
+    falling = eta - 0.6 * height * np.clip((t - 3.0) / 17.0, 0.0, 1.0)
+    assert wave_starts(t, falling, height, period) == pytest.approx(starts, abs=0.05)
 
 
 def test_mean_discharge_over_the_window() -> None:
