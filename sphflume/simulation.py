@@ -18,6 +18,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from sphflume.build import Setup, domain_box, initial_particles, make_physics
+from sphflume.case.schema import ShepardFilter
 from sphflume.diagnostics.recorder import Recorder
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PvdCollection
@@ -121,7 +122,10 @@ class Model:
 
     def reorder(self) -> None:
         """Sort all arrays by cell so that neighbours are near in memory."""
-        order = cell_order(self.grid, self.particles.x, self.particles.z)
+        self.select(cell_order(self.grid, self.particles.x, self.particles.z))
+
+    def select(self, order: np.ndarray) -> None:
+        """Keep the particles ``order`` lists, in that order (every per-particle array)."""
         self.particles = Particles(*(a[order] for a in self.particles))
         self.ids, self.rest_x, self.height = self.ids[order], self.rest_x[order], self.height[order]
         self.rates = allocate_rates(order.size)
@@ -196,7 +200,7 @@ def make_model(setup: Setup) -> Model:
         setup.motion,
         cfl=numerics.cfl,
         integrator=numerics.integrator,
-        shepard_interval=getattr(treatment, "interval", 0) if treatment.kind == "shepard" else 0,
+        shepard_interval=treatment.interval if isinstance(treatment, ShepardFilter) else 0,
         bed_z=float(setup.profile.bed[0, 1]),
     )
 
@@ -205,18 +209,16 @@ def warm_up(setup: Setup) -> float:
     """Compile (or load from cache) every kernel on a small copy of the scene; returns seconds."""
     started = time.perf_counter()
     model = make_model(setup)
-    keep = np.concatenate([np.flatnonzero(model.particles.kind == k)[:30] for k in (0, 1, 2)])
-    model.particles = Particles(*(a[keep] for a in model.particles))
-    model.ids, model.rest_x, model.height = model.ids[keep], model.rest_x[keep], model.height[keep]
-    model.rates = allocate_rates(keep.size)
-    model._refresh_derived()
+    model.select(
+        np.concatenate([np.flatnonzero(model.particles.kind == k)[:30] for k in (0, 1, 2)])
+    )
     dt = model.rates_and_timestep(0.0)
     model.advance(0.0, min(dt, 1e-6))
     model.reorder()
     return time.perf_counter() - started
 
 
-def _check_state(model: Model, dt: float, dt_floor: float, t: float) -> None:
+def _check_state(dt: float, dt_floor: float, t: float) -> None:
     if not math.isfinite(dt) or dt <= 0.0:
         raise Unstable(f"the timestep became {dt!r} at t = {t:.6g} s (non-finite rates)")
     if dt < dt_floor:
@@ -294,7 +296,7 @@ def run_setup(
         with progress:
             while t < duration:
                 dt = model.rates_and_timestep(t)
-                _check_state(model, dt, dt_floor, t)
+                _check_state(dt, dt_floor, t)
                 target = min(snapshot_times.next, probe_times.next, duration)
                 dt = land_on(dt, t, target)
                 model.advance(t, dt)
