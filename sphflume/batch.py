@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from sphflume.case.io import CaseError, Problem, case_to_dict, parse_override, read_case
-from sphflume.checkpoint import CHECKPOINT
+from sphflume.checkpoint import CHECKPOINT, changed_keys, incompatible_keys
 from sphflume.output.summary import to_jsonable
 
 __all__ = [
@@ -206,6 +206,12 @@ def read_summary(folder: str | Path) -> dict[str, Any] | None:
 
 
 def _folder_action(folder: Path, case: Any, overwrite: bool) -> str:
+    """What to do with a folder that may hold an earlier run of ``case``.
+
+    Keys a resume may change (checkpoint.RESUMABLE_CHANGES) do not make it a different case: a
+    completed run given a longer duration is extended, and a run the stability monitor stopped
+    continues from its last good checkpoint once its stability or CFL settings change.
+    """
     from sphflume.simulation import holds_run
 
     if not holds_run(folder):
@@ -213,18 +219,26 @@ def _folder_action(folder: Path, case: Any, overwrite: bool) -> str:
     if overwrite:
         return "rerun"
     summary = read_summary(folder)
-    if summary is not None:
-        inputs = json.loads(json.dumps(to_jsonable(case_to_dict(case))))
-        if summary.get("inputs") != inputs:
-            raise PlanError(
-                f"{folder} holds a run of a different case (its summary.json inputs differ); "
-                "choose another --out or add --overwrite"
-            )
-        if summary.get("status") == "completed":
-            return "skip"
-        if summary.get("status") != "interrupted":
-            return "rerun"  # unstable or failed: start over
-    return "unfinished"
+    if summary is None:
+        return "unfinished"
+    inputs = json.loads(json.dumps(to_jsonable(case_to_dict(case))))
+    saved = summary.get("inputs") or {}
+    differing = incompatible_keys(saved, inputs)
+    if differing:
+        raise PlanError(
+            f"{folder} holds a run of a different case (its summary.json inputs differ in "
+            f"{', '.join(differing)}); choose another --out or add --overwrite"
+        )
+    status = summary.get("status")
+    if status == "completed":
+        longer = inputs["run"]["duration"] > saved.get("run", {}).get("duration", float("inf"))
+        return "unfinished" if longer else "skip"
+    if status == "interrupted":
+        return "unfinished"
+    cured = any(k.startswith(("stability.", "numerics.cfl")) for k in changed_keys(saved, inputs))
+    if status == "unstable" and cured and (folder / CHECKPOINT).exists():
+        return "unfinished"
+    return "rerun"  # failed, or unstable with the same settings: start over
 
 
 # ------------------------------------------------------------------------------------ running

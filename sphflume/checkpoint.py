@@ -95,13 +95,17 @@ def read_checkpoint(path: str | Path) -> Checkpoint:
         raise ResumeError(f"{path} is not a readable sphflume checkpoint ({error})") from None
 
 
+def changed_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]:
+    """Dotted keys whose values differ between two case dicts."""
+    saved_flat, given_flat = _flatten(saved), _flatten(given)
+    keys = sorted(set(saved_flat) | set(given_flat))
+    return [k for k in keys if saved_flat.get(k) != given_flat.get(k)]
+
+
 def incompatible_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]:
     """Dotted keys whose values differ between the checkpoint's case and the given one,
     leaving out those a resume may change (RESUMABLE_CHANGES)."""
-    saved_flat, given_flat = _flatten(saved), _flatten(given)
-    keys = sorted(set(saved_flat) | set(given_flat))
-    differing = [k for k in keys if saved_flat.get(k) != given_flat.get(k)]
-    return [k for k in differing if not k.startswith(RESUMABLE_CHANGES)]
+    return [k for k in changed_keys(saved, given) if not k.startswith(RESUMABLE_CHANGES)]
 
 
 def _flatten(tree: dict[str, Any], prefix: str = "") -> dict[str, Any]:

@@ -105,12 +105,13 @@ def test_a_folder_holding_another_case_is_refused(blocked_batch, tmp_path) -> No
     out, _ = blocked_batch
     result = runner.invoke(
         app,
-        ["batch", str(DAM_BREAK), "--out", str(out), "--set", "run.duration=0.02"]
-        + [arg for value in TINY[1:] for arg in ("--set", value)]
+        ["batch", str(DAM_BREAK), "--out", str(out), "--set", "fluid.gamma=7.5"]
+        + [arg for value in TINY for arg in ("--set", value)]
         + ["--sweep", SWEEP],
     )
     assert result.exit_code == EXIT_INVALID
     assert "holds a run of a different case" in result.stderr
+    assert "fluid.gamma" in result.stderr
 
 
 def test_every_case_is_validated_before_any_runs(tmp_path) -> None:
@@ -316,3 +317,44 @@ def test_ctrl_c_stops_the_running_case_and_starts_no_other(tmp_path) -> None:
     assert started == ["dam_break_cfl-0.2"]
     summary = json.loads((tmp_path / started[0] / "summary.json").read_text())
     assert summary["status"] == "interrupted"
+
+
+def _folder_with(tmp_path: Path, status: str, changes: list[str], checkpoint: bool) -> Path:
+    """A folder whose summary records a run of the tiny dam break with ``changes`` applied."""
+    folder = tmp_path / "dam_break"
+    folder.mkdir()
+    (folder / "particles.pvd").write_text("<VTKFile/>")
+    inputs = case_to_dict(read_case(DAM_BREAK, [*TINY, *changes]))
+    (folder / "summary.json").write_text(json.dumps({"status": status, "inputs": inputs}))
+    if checkpoint:
+        (folder / "checkpoint.h5").write_bytes(b"")
+    return folder
+
+
+@pytest.mark.parametrize(
+    ("status", "saved_with", "checkpoint", "action"),
+    [
+        # a stricter stability limit, other output, or a shorter run: the run stands
+        ("completed", ["stability.density_error_limit=0.1"], True, "skip"),
+        ("completed", ["output.snapshot_interval=0.002"], True, "skip"),
+        # the case now asks for a longer run: extend the completed one
+        ("completed", ["run.duration=0.005"], True, "unfinished"),
+        # stopped by the monitor, limit since relaxed: continue from the last good checkpoint
+        ("unstable", ["stability.density_error_limit=0.1"], True, "unfinished"),
+        ("unstable", ["numerics.cfl=0.3"], True, "unfinished"),
+        ("unstable", ["stability.density_error_limit=0.1"], False, "rerun"),
+        ("unstable", ["output.snapshot_interval=0.002"], True, "rerun"),
+    ],
+)
+def test_keys_a_resume_may_change_keep_the_folder(
+    tmp_path, status, saved_with, checkpoint, action
+) -> None:
+    _folder_with(tmp_path, status, saved_with, checkpoint)
+    (job,) = batch.plan([DAM_BREAK], tmp_path, overrides=TINY)
+    assert job.action == action
+
+
+def test_a_changed_physical_key_is_named_in_the_refusal(tmp_path) -> None:
+    _folder_with(tmp_path, "completed", ["fluid.gamma=7.5"], checkpoint=True)
+    with pytest.raises(batch.PlanError, match=r"differ in fluid\.gamma"):
+        batch.plan([DAM_BREAK], tmp_path, overrides=TINY)
