@@ -257,7 +257,45 @@ def physics_checks(analysis: dict[str, Any], eurotop: dict[str, float]) -> list[
             f"- {case}: Q* changes by {change:+.1%} from dx = {coarser:g} m to {dx:g} m "
             f"({'below' if ok else '**not below**'} 10 %)"
         )
+        if not ok:
+            lines.append(needed_resolution(analysis[case]["extrapolation"], dx, q[case], coarser))
     return lines
+
+
+def spacing_for_change(
+    extrapolation: Extrapolation, dx: float, q: float, ratio: float, limit: float = 0.10
+) -> float | None:
+    """The largest spacing at which refining by ``ratio`` changes Q* by less than ``limit``,
+    by the fit Q*(dx) = value + C dx^order through the finest result (dx, q)."""
+    if extrapolation.value is None or extrapolation.order is None:
+        return None
+    value, order = extrapolation.value, extrapolation.order
+    coefficient = (q - value) / dx**order
+
+    def change(spacing: float) -> float:
+        fine = coefficient * spacing**order
+        return abs(coefficient * (ratio * spacing) ** order - fine) / abs(value + fine)
+
+    low, high = dx * 1e-3, dx  # the change shrinks with the spacing
+    if change(low) >= limit:
+        return None
+    for _ in range(100):
+        middle = math.sqrt(low * high)
+        low, high = (middle, high) if change(middle) < limit else (low, middle)
+    return low
+
+
+def needed_resolution(extrapolation: Extrapolation, dx: float, q: float, coarser: float) -> str:
+    """The page's answer to "what resolution is needed" when dx is not yet converged."""
+    needed = spacing_for_change(extrapolation, dx, q, coarser / dx)
+    if needed is None:
+        return "  needed resolution: no usable extrapolation to estimate it from"
+    order = "observed" if extrapolation.observed else "assumed"
+    return (
+        f"  needed resolution: by the extrapolation ({order} order {extrapolation.order:.2g}), "
+        f"refining by {coarser / dx:.3g}x changes Q* by less than 10 % from dx = {needed:.2g} m, "
+        f"about {(dx / needed) ** 3:.0f}x the wall time of dx = {dx:g} m (cost ~ dx^-3)"
+    )
 
 
 def _fmt(value: float | None, spec: str) -> str:

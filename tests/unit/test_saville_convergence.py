@@ -177,6 +177,12 @@ def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
         "saville_config2: Q* changes by -20.0% from dx = 0.075 m to 0.05 m (**not below** 10 %)"
         in text
     )
+    # two resolutions: assumed order 1, Q*_0 = 0.006, C = 0.08; the change from 1.5 dx to dx,
+    # 0.04 dx / (0.006 + 0.08 dx), falls below 10 % at dx = 0.01875 m: 19x the wall time
+    assert (
+        "needed resolution: by the extrapolation (assumed order 1), refining by 1.5x changes Q* "
+        "by less than 10 % from dx = 0.019 m, about 19x the wall time of dx = 0.05 m" in text
+    )
     assert "saville_config3: Q* / EurOtop 2018 = 1.86 (within a factor of 2)" in text
     analysis = study.analyse([r for r in table if r["case"] != "saville_config4"])
     assert "not yet" in study.physics_checks(analysis, eurotop)[0]
