@@ -1,4 +1,5 @@
-"""The `sphflume` command line: validate, init, run, batch and report. No physics lives here."""
+"""The `sphflume` command line: validate, init, run, batch, report and reanalyse. No physics
+lives here."""
 
 from __future__ import annotations
 
@@ -338,6 +339,44 @@ def report(
         out.print(f"note: {note}", markup=False, highlight=False, soft_wrap=True)
     for path in written:
         out.print(f"wrote {path}", markup=False, highlight=False, soft_wrap=True)
+
+
+@app.command()
+def reanalyse(
+    run_dirs: Annotated[
+        list[Path], typer.Argument(metavar="DIR...", help="Output folders of finished runs.")
+    ],
+) -> None:
+    """Recompute summary.json's overtopping window and Q* from the run's CSV series with this
+    version's analysis (no rerun); the previous values are kept in the summary."""
+    from sphflume.diagnostics import reanalysis
+
+    failed = False
+    for run_dir in run_dirs:
+        try:
+            result = reanalysis.reanalyse(run_dir)
+        except reanalysis.ReanalysisError as error:
+            err.print(f"error: {error}", markup=False, highlight=False, soft_wrap=True)
+            failed = True
+            continue
+        out.print(
+            f"{run_dir}: Q* {_q_text(result.previous_q_star)} -> {_q_text(result.q_star)}, "
+            f"window {_window_text(result.previous_window)} -> {_window_text(result.window)}",
+            markup=False,
+            highlight=False,
+            soft_wrap=True,
+        )
+    if failed:
+        raise typer.Exit(EXIT_INVALID_CASE)
+
+
+def _q_text(q_star: float | None) -> str:
+    return "-" if q_star is None else f"{q_star:.4g}"
+
+
+def _window_text(window: tuple[float | None, float | None]) -> str:
+    start, end = window
+    return "-" if start is None or end is None else f"{start:.2f}-{end:.2f} s"
 
 
 def main() -> None:  # pragma: no cover - console entry point

@@ -16,7 +16,8 @@ FLUID = 0
 WINDOW_CONVENTION = (
     "waves are counted at the toe gauge from the first one that reaches the structure: wave n "
     "starts at the n-th up-crossing of eta through its running mean over one period that is "
-    "followed by a crest above H/4; the window runs from the start of wave first_wave to the "
+    "followed by a crest above H/4 (an up-crossing within T/2 of a wave's start is the splash "
+    "of its front, not a new wave); the window runs from the start of wave first_wave to the "
     "start of wave last_wave"
 )
 EVENTS_CONVENTION = (
@@ -54,7 +55,9 @@ def wave_starts(t: np.ndarray, eta: np.ndarray, wave_height: float, period: floa
 
     The running mean follows the water level in front of the structure, which drops as water
     overtops into the basin and moves with wave set-up: against still-water level alone the
-    crests of later waves may never rise above zero.
+    crests of later waves may never rise above zero. The front of a steep or broken wave can
+    cross zero two or three times in a tenth of a second (splash, an overturning jet above the
+    gauge); an up-crossing less than T/2 after a wave's start is taken as part of that wave.
     """
     level = eta - running_mean(t, eta, period)
     starts: list[float] = []
@@ -64,8 +67,10 @@ def wave_starts(t: np.ndarray, eta: np.ndarray, wave_height: float, period: floa
         if not (math.isfinite(level[k - 1]) and math.isfinite(level[k])):
             continue
         if level[k - 1] <= 0.0 < level[k]:
-            candidate = t[k - 1] + (t[k] - t[k - 1]) * (-level[k - 1]) / (level[k] - level[k - 1])
-            crest = level[k]
+            crossing = t[k - 1] + (t[k] - t[k - 1]) * (-level[k - 1]) / (level[k] - level[k - 1])
+            if starts and crossing - starts[-1] < 0.5 * period:
+                continue  # the splash of the front of the wave that started at starts[-1]
+            candidate, crest = crossing, level[k]
         elif candidate is not None:
             crest = max(crest, level[k])
             if level[k - 1] > 0.0 >= level[k]:

@@ -6,6 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from sphflume.build import Setup
 from sphflume.case.schema import BeachStructureShape, NoWavemaker, PistonWavemaker
 from sphflume.diagnostics.overtopping import OvertoppingLine, eurotop_2018, mean_overtopping
@@ -112,58 +114,63 @@ class Recorder:
         """The ``overtopping`` block of summary.json (None when the case has no line)."""
         if self.line_series is None or len(self.line_series) == 0:
             return None
-        case = self.setup.case
-        wave_height, period = wave_parameters(self.setup)
-        data = self.line_series.to_array()
-        t, volume = data[:, 0], data[:, 1]
-        block: dict[str, Any] = {
-            "line_x_m": self.line.line_x,
-            "volume_m2": float(volume[-1]),
-            "wave_height_m": wave_height,
-            "period_s": period,
-        }
-        if wave_height is None:
-            block["message"] = "no wavemaker: no mean discharge"
-            return block
         toe = None
         if self.gauge_series is not None and "toe" in self.gauge_series.columns:
             toe = self.gauge_series.column("toe")
-        result = mean_overtopping(
-            t,
-            volume,
-            toe_eta=toe,
-            wave_height=wave_height,
-            period=period,
-            first_wave=case.overtopping.first_wave,
-            last_wave=case.overtopping.last_wave,
-            g=self.setup.g,
-        )
-        block.update(
-            window={
-                "first_wave": case.overtopping.first_wave,
-                "last_wave": case.overtopping.last_wave,
-                "t_start_s": result.window_start_s,
-                "t_end_s": result.window_end_s,
-                "convention": result.convention,
-            },
-            waves_detected=result.waves_detected,
-            mean_discharge_m2_s=result.mean_discharge_m2_s,
-            q_star=result.q_star,
-            event_volumes_m2=result.event_volumes_m2,
-            message=result.message,
-        )
-        shape = case.flume.shape
-        if isinstance(shape, BeachStructureShape):
-            block["eurotop_2018_q_star"] = eurotop_2018(
-                wave_height, period, shape.structure_slope, shape.crest_freeboard, self.setup.g
-            )
-        if case.reference is not None:
-            block["reference"] = {"value": case.reference.value, "source": case.reference.source}
-            if result.q_star is not None:
-                block["relative_error"] = (result.q_star - case.reference.value) / (
-                    case.reference.value
-                )
+        return overtopping_block(self.setup, self.line_series.to_array(), toe)
+
+
+def overtopping_block(setup: Setup, line: np.ndarray, toe: np.ndarray | None) -> dict[str, Any]:
+    """The ``overtopping`` block of summary.json from the overtopping line's series (rows of
+    t, volume, ...) and the ``toe`` gauge's elevation at the same times (None without one)."""
+    case = setup.case
+    wave_height, period = wave_parameters(setup)
+    t, volume = line[:, 0], line[:, 1]
+    block: dict[str, Any] = {
+        "line_x_m": setup.overtopping_x,
+        "volume_m2": float(volume[-1]),
+        "wave_height_m": wave_height,
+        "period_s": period,
+    }
+    if wave_height is None:
+        block["message"] = "no wavemaker: no mean discharge"
         return block
+    result = mean_overtopping(
+        t,
+        volume,
+        toe_eta=toe,
+        wave_height=wave_height,
+        period=period,
+        first_wave=case.overtopping.first_wave,
+        last_wave=case.overtopping.last_wave,
+        g=setup.g,
+    )
+    block.update(
+        window={
+            "first_wave": case.overtopping.first_wave,
+            "last_wave": case.overtopping.last_wave,
+            "t_start_s": result.window_start_s,
+            "t_end_s": result.window_end_s,
+            "convention": result.convention,
+        },
+        waves_detected=result.waves_detected,
+        mean_discharge_m2_s=result.mean_discharge_m2_s,
+        q_star=result.q_star,
+        event_volumes_m2=result.event_volumes_m2,
+        message=result.message,
+    )
+    shape = case.flume.shape
+    if isinstance(shape, BeachStructureShape):
+        block["eurotop_2018_q_star"] = eurotop_2018(
+            wave_height, period, shape.structure_slope, shape.crest_freeboard, setup.g
+        )
+    if case.reference is not None:
+        block["reference"] = {"value": case.reference.value, "source": case.reference.source}
+        if result.q_star is not None:
+            block["relative_error"] = (result.q_star - case.reference.value) / (
+                case.reference.value
+            )
+    return block
 
 
 def wave_parameters(setup: Setup) -> tuple[float | None, float | None]:

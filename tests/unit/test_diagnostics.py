@@ -117,6 +117,20 @@ def test_waves_are_counted_by_up_crossings_with_a_crest() -> None:
     assert wave_starts(t, falling, height, period) == pytest.approx(starts, abs=0.05)
 
 
+def test_the_splash_of_a_wave_front_is_not_a_new_wave() -> None:
+    # a broken wave's front at the toe gauge (Saville config 1, dx = 0.075 m): up to +0.4 m,
+    # back to -0.28 m and up to +0.5 m within 0.12 s; counted twice, it halved the window
+    t = np.linspace(0.0, 20.0, 1001)  # the runs' probe interval, 0.02 s
+    period, height = 4.0, 1.0
+    eta = 0.5 * height * np.sin(2 * np.pi * (t - 2.0) / period) * (t > 2.0)
+    clean = wave_starts(t, eta, height, period)
+    for start in clean[1:]:  # the first start is late (the running mean sees the train's front)
+        splash = (t > start + 0.02) & (t < start + 0.1)
+        eta[splash] = np.where(t[splash] < start + 0.06, 0.4, -0.28)
+    assert wave_starts(t, eta, height, period) == pytest.approx(clean, abs=0.1)
+    assert len(clean) == 5
+
+
 def test_a_series_shorter_than_a_period_has_no_waves() -> None:
     # a run stopped before one period (a short batch or test run) still gets its summary
     t = np.linspace(0.0, 0.3, 31)

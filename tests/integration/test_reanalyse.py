@@ -1,0 +1,81 @@
+"""`sphflume reanalyse DIR...`: the overtopping window and Q* recomputed from a run's series,
+the rest of its summary kept, the previous values recorded, bad folders exit 2."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from sphflume.case.io import case_to_dict, read_case
+from sphflume.cli import app
+from sphflume.diagnostics.reanalysis import ReanalysisError, reanalyse
+from sphflume.output.series import CsvSeries
+from sphflume.output.summary import to_jsonable
+
+CONFIG1 = Path(__file__).resolve().parents[2] / "cases" / "saville" / "config1.toml"
+PERIOD, HEIGHT, DISCHARGE, ARRIVAL = 4.73, 1.0, 0.2, 5.0
+EXIT_INVALID = 2
+
+runner = CliRunner()
+
+
+@pytest.fixture
+def finished_run(tmp_path) -> Path:
+    """A folder as a Saville run leaves it, its summary analysed by an older wave count that
+    took the splash of each wave front for a wave of its own."""
+    folder = tmp_path / "saville_config1"
+    folder.mkdir()
+    t = np.round(np.arange(0.0, 40.0 + 1e-9, 0.02), 10)
+    eta = 0.5 * HEIGHT * np.sin(2 * np.pi * (t - ARRIVAL) / PERIOD) * (t > ARRIVAL)
+    for k in range(1, 8):  # the broken fronts: up, down and up again within 0.1 s
+        start = ARRIVAL + k * PERIOD
+        eta[(t > start + 0.02) & (t < start + 0.06)] = 0.4
+        eta[(t >= start + 0.06) & (t < start + 0.1)] = -0.28
+    waves = np.maximum(t - ARRIVAL, 0.0) / PERIOD
+    volume = DISCHARGE * PERIOD * (np.floor(waves) + np.clip((waves % 1.0 - 0.25) * 4, 0, 1))
+    gauges = CsvSeries(folder / "gauges.csv", ["t", "offshore", "toe"], "elevation (m)")
+    gauges.extend(zip(t, 0.0 * t, eta, strict=True))
+    gauges.flush()
+    line = CsvSeries(folder / "overtopping.csv", ["t", "volume_m2", "discharge_m2_s"], "m2")
+    line.extend(zip(t, volume, 0.0 * t, strict=True))
+    line.flush()
+    inputs = to_jsonable(case_to_dict(read_case(CONFIG1, ["numerics.particle_spacing=0.1"])))
+    stale = {"q_star": 0.5, "window": {"t_start_s": 9.7, "t_end_s": 14.5}}
+    summary = {"status": "completed", "steps": 123, "inputs": inputs, "overtopping": stale}
+    (folder / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    return folder
+
+
+def test_the_window_and_q_star_come_from_the_series(finished_run) -> None:
+    result = reanalyse(finished_run)
+    summary = json.loads((finished_run / "summary.json").read_text(encoding="utf-8"))
+    block = summary["overtopping"]
+    assert block["waves_detected"] == 8
+    # waves 2 to 6 start one and five periods after the first reaches the toe
+    assert block["window"]["t_start_s"] == pytest.approx(ARRIVAL + PERIOD, abs=0.03)
+    assert block["window"]["t_end_s"] == pytest.approx(ARRIVAL + 5 * PERIOD, abs=0.03)
+    expected = DISCHARGE / (HEIGHT * math.sqrt(9.81 * HEIGHT))
+    assert block["q_star"] == pytest.approx(expected, rel=0.01)
+    assert result.q_star == block["q_star"] and result.previous_q_star == 0.5
+    assert result.previous_window == (9.7, 14.5)
+    assert block["reanalysed"]["previous_q_star"] == 0.5
+    assert block["eurotop_2018_q_star"] == pytest.approx(0.0426, abs=5e-4)
+    assert summary["steps"] == 123 and summary["status"] == "completed"  # the rest is kept
+
+
+def test_the_command_reports_each_folder_and_exits_2_on_a_bad_one(finished_run, tmp_path):
+    result = runner.invoke(app, ["reanalyse", str(finished_run), str(tmp_path / "nothing")])
+    assert result.exit_code == EXIT_INVALID
+    assert "Q* 0.5 -> 0.06386, window 9.70-14.50 s -> 9.73-28.65 s" in result.stdout
+    assert "nothing/summary.json not found" in result.stderr
+
+
+def test_a_run_without_an_overtopping_line_is_refused(finished_run) -> None:
+    (finished_run / "overtopping.csv").unlink()
+    with pytest.raises(ReanalysisError, match="no overtopping line"):
+        reanalyse(finished_run)
