@@ -40,6 +40,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from bench import machine  # noqa: E402  (the same machine description as the benchmark)
 
 from sphflume import batch  # noqa: E402
+from sphflume.diagnostics.overtopping import EVENTS_CONVENTION, WINDOW_CONVENTION  # noqa: E402
+from sphflume.diagnostics.reanalysis import reanalyse  # noqa: E402
 
 CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
 DEFAULT_DX = "0.1,0.075,0.05"
@@ -325,6 +327,17 @@ def page_text(
             f"  - command: `{run['command']}` ({run.get('cases_to_run', '?')} case(s) to run)",
             f"  - batch: `{run['batch_command']}`",
         ]
+    for number, done in enumerate(study.get("reanalyses", []), start=1):
+        changes = ", ".join(
+            f"{item['folder']} {_fmt(item['previous_q_star'], '.4g')} -> "
+            f"{_fmt(item['q_star'], '.4g')}"
+            for item in done["folders"]
+        )
+        lines.append(
+            f"- reanalysed ({number}): {done['date']}, commit {done['commit']}: the summaries of "
+            "completed runs written under an older wave count were recomputed from their CSV "
+            f"series (`sphflume reanalyse`), Q*: {changes}"
+        )
     page = study.get("page", {})
     lines += [
         f"- page written {page.get('date', '?')} at commit {page.get('commit', '?')} by "
@@ -431,8 +444,38 @@ def batch_command(args: argparse.Namespace) -> list[str]:
     return command
 
 
+def reanalyse_stale(out: Path) -> list[dict[str, Any]]:
+    """Reanalyse the completed runs whose summaries were written under another wave-count
+    convention than this version's (``sphflume reanalyse``); what changed is recorded in
+    study.json, so the page can say so."""
+    changed = []
+    for folder in sorted(path for path in out.glob("*") if path.is_dir()):
+        summary = batch.read_summary(folder)
+        if summary is None or summary.get("status") != "completed":
+            continue
+        window = (summary.get("overtopping") or {}).get("window") or {}
+        if window.get("convention") in (WINDOW_CONVENTION, EVENTS_CONVENTION, None):
+            continue
+        result = reanalyse(folder)
+        previous, now = result.previous_q_star, result.q_star
+        changed.append({"folder": folder.name, "previous_q_star": previous, "q_star": now})
+    if changed:
+        study = _read_study(out)
+        study.setdefault("reanalyses", []).append(
+            {"date": _now(), "commit": machine()["commit"], "folders": changed}
+        )
+        (out / STUDY_FILE).write_text(json.dumps(study, indent=2) + "\n", encoding="utf-8")
+    return changed
+
+
 def run_study(args: argparse.Namespace, command: str) -> int:
     """Run (or continue) the batch; record the invocation in study.json."""
+    if args.out.is_dir():
+        for item in reanalyse_stale(args.out):
+            print(
+                f"reanalysed {item['folder']} (older wave count): Q* "
+                f"{_fmt(item['previous_q_star'], '.4g')} -> {_fmt(item['q_star'], '.4g')}"
+            )
     planned = batch_command(args)
     try:
         jobs = batch.plan(

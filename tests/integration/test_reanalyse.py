@@ -3,8 +3,10 @@ the rest of its summary kept, the previous values recorded, bad folders exit 2."
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +47,8 @@ def finished_run(tmp_path) -> Path:
     line.extend(zip(t, volume, 0.0 * t, strict=True))
     line.flush()
     inputs = to_jsonable(case_to_dict(read_case(CONFIG1, ["numerics.particle_spacing=0.1"])))
-    stale = {"q_star": 0.5, "window": {"t_start_s": 9.7, "t_end_s": 14.5}}
+    window = {"t_start_s": 9.7, "t_end_s": 14.5, "convention": "an older wave count"}
+    stale = {"q_star": 0.5, "window": window}
     summary = {"status": "completed", "steps": 123, "inputs": inputs, "overtopping": stale}
     (folder / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
     return folder
@@ -79,3 +82,21 @@ def test_a_run_without_an_overtopping_line_is_refused(finished_run) -> None:
     (finished_run / "overtopping.csv").unlink()
     with pytest.raises(ReanalysisError, match="no overtopping line"):
         reanalyse(finished_run)
+
+
+def test_the_study_reanalyses_summaries_of_an_older_wave_count_once(finished_run) -> None:
+    script = Path(__file__).resolve().parents[2] / "scripts" / "saville_convergence.py"
+    spec = importlib.util.spec_from_file_location("saville_convergence_reanalyse", script)
+    study = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = study  # dataclasses look their module up while it loads
+    try:
+        spec.loader.exec_module(study)
+        out = finished_run.parent
+        (changed,) = study.reanalyse_stale(out)
+        assert changed["folder"] == finished_run.name and changed["previous_q_star"] == 0.5
+        assert study.reanalyse_stale(out) == []  # now under this version's convention
+        record = json.loads((out / "study.json").read_text(encoding="utf-8"))
+        page = study.page_text([], record, "plot.png")
+        assert f"{finished_run.name} 0.5 -> 0.06386" in page
+    finally:
+        del sys.modules[spec.name]
