@@ -10,12 +10,15 @@ the machine, date, commit and exact commands.
     python scripts/saville_convergence.py                          # the study, then the page
     python scripts/saville_convergence.py --dx 0.1,0.075,0.05,0.035 --jobs 2 --threads 1
     python scripts/saville_convergence.py --page-only              # rewrite the page only
+    python scripts/saville_convergence.py --collect                # table from the folders
     python scripts/saville_convergence.py --dx 0.25,0.2 --set run.duration=0.2 \
         --out /tmp/smoke --page /tmp/smoke/VALIDATION.md           # a smoke test of the chain
 
 Re-running continues an interrupted study: ``sphflume batch`` skips every case whose folder holds
-a completed run of the same case. Each invocation that runs cases is recorded in
-``OUT/study.json`` (command, date, machine, commit), so ``--page-only`` can state them.
+a completed run of the same case. The spacings may be run by separate invocations (``--dx 0.05``
+while another batch finishes 0.075); ``--collect`` then gathers the table of all of them. Each
+invocation that runs cases is recorded in ``OUT/study.json`` (command, date, machine, commit),
+so ``--page-only`` can state them.
 """
 
 from __future__ import annotations
@@ -388,7 +391,7 @@ def page_text(
                 against = "**extrapolated value** (no laboratory value cited)"
             lines.append(
                 f"| {case} | {row['dx_m']:g} | {row['q_star']:.3g} | "
-                f"{_fmt(row['error'], '+.1%')} | {against} | {row['wall_time_s']:.0f} |"
+                f"{_fmt(row['error'], '+.1%')} | {against} | {_fmt(row['wall_time_s'], '.0f')} |"
             )
         for row in item["failed"]:
             lines.append(
@@ -510,6 +513,31 @@ def run_study(args: argparse.Namespace, command: str) -> int:
         return process.wait()
 
 
+def table_from_folders(args: argparse.Namespace) -> list[dict[str, Any]]:
+    """The batch table of every case and spacing of the study, read from the run folders (runs
+    made by separate batch invocations, some still going or interrupted); written as the
+    folder's batch.csv and batch.md."""
+    jobs = batch.plan(
+        CONFIGS, args.out, overrides=args.set or [], sweeps=[f"numerics.particle_spacing={args.dx}"]
+    )
+    outcomes = [_outcome(batch.read_summary(job.folder)) for job in jobs]
+    table = batch.rows(jobs, outcomes)
+    batch.write_tables(table, args.out)
+    return table
+
+
+def _outcome(summary: dict[str, Any] | None) -> batch.Outcome:
+    if summary is None:
+        return batch.Outcome("not run", "no summary yet (not started, or running)")
+    status = summary.get("status", "?")
+    message = ""
+    if status == "interrupted":
+        message = f"interrupted at t = {summary.get('simulated_time_s', 0.0):.1f} s (resumable)"
+    elif status == "unstable":
+        message = ((summary.get("stability") or {}).get("diagnosis") or {}).get("detail", "")
+    return batch.Outcome(status, message, summary)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dx", default=DEFAULT_DX, help=f"spacings in m (default {DEFAULT_DX})")
@@ -528,16 +556,31 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--assumed-order", type=float, default=1.0, help="Richardson order when none is observed"
     )
     parser.add_argument(
-        "--page-only", action="store_true", help="only (re)write the page from the batch folder"
+        "--page-only",
+        action="store_true",
+        help="only (re)write the page from the batch folder's batch.csv",
+    )
+    parser.add_argument(
+        "--collect",
+        action="store_true",
+        help="no runs: rebuild batch.csv from the run folders of --dx (runs of separate "
+        "invocations, some interrupted or still going), then write the page",
     )
     args = parser.parse_args(argv)
     shown_argv = sys.argv[1:] if argv is None else list(argv)
     command = shlex.join(["python", "scripts/saville_convergence.py", *shown_argv])
     code = 0
-    if not args.page_only:
+    if not (args.page_only or args.collect):
         code = run_study(args, command)
         if code not in (0, 1):  # 1: some case failed, which the page shows
             return code
+    if args.collect:
+        if not args.out.is_dir():
+            print(f"error: {args.out} not found: run the study first", file=sys.stderr)
+            return 2
+        for item in reanalyse_stale(args.out):
+            print(f"reanalysed {item['folder']} (older wave count)")
+        table_from_folders(args)
     if not (args.out / "batch.csv").exists():
         print(f"error: {args.out / 'batch.csv'} not found: run the study first", file=sys.stderr)
         return 2

@@ -186,3 +186,30 @@ def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
     assert "saville_config3: Q* / EurOtop 2018 = 1.86 (within a factor of 2)" in text
     analysis = study.analyse([r for r in table if r["case"] != "saville_config4"])
     assert "not yet" in study.physics_checks(analysis, eurotop)[0]
+
+
+def test_collect_gathers_the_table_from_the_run_folders(study, tmp_path) -> None:
+    from sphflume.case.io import case_to_dict, read_case
+    from sphflume.diagnostics.overtopping import WINDOW_CONVENTION
+    from sphflume.output.summary import to_jsonable
+
+    def folder_with(config: int, summary: dict) -> None:
+        folder = tmp_path / f"saville_config{config}_particle_spacing-0.1"
+        folder.mkdir()
+        (folder / "particles.pvd").write_text("<VTKFile/>")
+        case = read_case(study.CONFIGS[config - 1], ["numerics.particle_spacing=0.1"])
+        summary |= {"inputs": to_jsonable(case_to_dict(case)), "particle_spacing_m": 0.1}
+        (folder / "summary.json").write_text(json.dumps(summary))
+
+    window = {"convention": WINDOW_CONVENTION}
+    folder_with(1, {"status": "completed", "overtopping": {"q_star": 0.06, "window": window}})
+    folder_with(2, {"status": "interrupted", "simulated_time_s": 12.34})
+    page = tmp_path / "VALIDATION.md"
+    code = study.main(["--collect", "--dx", "0.1", "--out", str(tmp_path), "--page", str(page)])
+    assert code == 0
+    table = {row["case"]: row for row in batch.read_table(tmp_path / "batch.csv")}
+    assert table["saville_config1"]["q_star"] == 0.06
+    assert table["saville_config2"]["status"] == "interrupted"
+    assert "t = 12.3 s" in table["saville_config2"]["message"]
+    assert table["saville_config3"]["status"] == "not run"
+    assert "| saville_config1 (particle_spacing=0.1) | 0.1 |" in page.read_text()
