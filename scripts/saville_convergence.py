@@ -146,11 +146,13 @@ def analyse(table: Sequence[dict[str, Any]], assumed_order: float = 1.0) -> dict
 
 
 def plot_errors(analysis: dict[str, Any], path: Path) -> Path:
-    """|error| against wall time, one line per configuration, each point labelled by dx."""
+    """Two panels: Q* against dx per configuration (with the extrapolated dx -> 0 value and
+    EurOtop's), and |error| against wall time, each point labelled by dx."""
     from matplotlib.figure import Figure
 
-    figure = Figure(figsize=(7, 4.5), layout="constrained")
-    ax = figure.subplots()
+    figure = Figure(figsize=(12, 4.5), layout="constrained")
+    convergence, cost = figure.subplots(1, 2)
+    _plot_convergence(convergence, analysis)
     for case, item in analysis.items():
         points = [
             (r["wall_time_s"], abs(r["error"]), r["dx_m"])
@@ -160,19 +162,59 @@ def plot_errors(analysis: dict[str, Any], path: Path) -> Path:
         if not points:
             continue
         wall, error, dx = zip(*points, strict=True)
-        ax.plot(wall, [100 * e for e in error], "o-", label=f"{case} (vs {item['against']})")
+        cost.plot(wall, [100 * e for e in error], "o-", label=f"{case} (vs {item['against']})")
         for w, e, d in points:
-            ax.annotate(f"{d:g}", (w, 100 * e), textcoords="offset points", xytext=(4, 4), size=7)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("wall time (s)")
-    ax.set_ylabel("|error of Q*| (%)")
-    ax.set_title("Saville overtopping: error against wall time (points labelled by dx in m)")
-    ax.grid(alpha=0.3, which="both")
-    if ax.lines:
-        ax.legend(fontsize=8)
+            cost.annotate(f"{d:g}", (w, 100 * e), textcoords="offset points", xytext=(4, 4), size=7)
+    cost.set_xscale("log")
+    cost.set_yscale("log")
+    cost.set_xlabel("wall time (s)")
+    cost.set_ylabel("|error of Q*| (%)")
+    cost.set_title("error against wall time (points labelled by dx in m)")
+    cost.grid(alpha=0.3, which="both")
+    if cost.lines:
+        cost.legend(fontsize=8)
+    figure.suptitle("Saville overtopping: resolution study")
     figure.savefig(path, dpi=120)
     return path
+
+
+def _plot_convergence(ax: Any, analysis: dict[str, Any]) -> None:
+    eurotop = {}
+    for case, item in analysis.items():
+        rows = sorted(item["rows"], key=lambda r: r["dx_m"])
+        if not rows:
+            continue
+        (line,) = ax.plot([r["dx_m"] for r in rows], [r["q_star"] for r in rows], "o-", label=case)
+        extrapolated = item["extrapolation"].value
+        if extrapolated is not None:
+            ax.plot(
+                [0.0, rows[0]["dx_m"]],
+                [extrapolated, rows[0]["q_star"]],
+                ":",
+                color=line.get_color(),
+            )
+            ax.plot([0.0], [extrapolated], "o", mfc="none", color=line.get_color())
+        for r in rows:
+            if r.get("eurotop_2018_q_star"):
+                eurotop[round(r["eurotop_2018_q_star"], 4)] = _label(case).split(", ")[1]
+    for value, freeboard in sorted(eurotop.items()):
+        ax.axhline(value, color="grey", lw=0.8, ls="--")
+        ax.annotate(
+            f"EurOtop 2018, {freeboard} m",
+            (0.0, value),
+            xytext=(2, 2),
+            textcoords="offset points",
+            size=7,
+            color="grey",
+        )
+    ax.set_xlim(left=0.0)
+    ax.set_ylim(bottom=0.0)
+    ax.set_xlabel("dx (m)")
+    ax.set_ylabel("Q* = q / (H sqrt(g H))")
+    ax.set_title("Q* against dx (hollow: Richardson dx -> 0)")
+    ax.grid(alpha=0.3)
+    if ax.lines:
+        ax.legend(fontsize=8)
 
 
 # What is known of Saville's measured values (searched 2026-12-12; never estimated here).
