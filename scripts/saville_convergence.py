@@ -345,6 +345,12 @@ def needed_resolution(extrapolation: Extrapolation, dx: float, q: float, coarser
     )
 
 
+def _throughput(row: dict[str, Any]) -> float | None:
+    if not (row.get("particles") and row.get("steps") and row.get("wall_time_s")):
+        return None
+    return row["particles"] * row["steps"] / row["wall_time_s"]
+
+
 def _fmt(value: float | None, spec: str) -> str:
     return "-" if value is None else format(value, spec)
 
@@ -404,7 +410,10 @@ def page_text(
         "| configuration | Richardson Q* | order | how | laboratory Q* | EurOtop 2018 Q* |",
         "|---|---|---|---|---|---|",
     ]
-    eurotop = {row["case"]: row["eurotop_2018_q_star"] for row in table}
+    eurotop: dict[str, float] = {}
+    for row in table:  # rows of runs not finished yet have none
+        if row["eurotop_2018_q_star"] is not None:
+            eurotop.setdefault(row["case"], row["eurotop_2018_q_star"])
     for case, item in analysis.items():
         extrapolation = item["extrapolation"]
         lines.append(
@@ -420,8 +429,8 @@ def page_text(
         "",
         "## Error of each resolution",
         "",
-        "| configuration | dx (m) | Q* | error | against | wall time (s) |",
-        "|---|---|---|---|---|---|",
+        "| configuration | dx (m) | Q* | error | against | wall time (s) | particle-steps/s |",
+        "|---|---|---|---|---|---|---|",
     ]
     for case, item in analysis.items():
         for row in item["rows"]:
@@ -433,14 +442,26 @@ def page_text(
                 against = "**extrapolated value** (no laboratory value cited)"
             lines.append(
                 f"| {case} | {row['dx_m']:g} | {row['q_star']:.3g} | "
-                f"{_fmt(row['error'], '+.1%')} | {against} | {_fmt(row['wall_time_s'], '.0f')} |"
+                f"{_fmt(row['error'], '+.1%')} | {against} | {_fmt(row['wall_time_s'], '.0f')} | "
+                f"{_fmt(_throughput(row), ',.0f')} |"
             )
         for row in item["failed"]:
             lines.append(
                 f"| {case} | {_fmt(row['dx_m'], 'g')} | - | - | {row['status']}: "
-                f"{row['message']} | - |"
+                f"{row['message']} | - | - |"
             )
-    lines += ["", "## Checks", "", *physics_checks(analysis, eurotop), ""]
+    lines += [
+        "",
+        "Wall time is the run's own, summed over its resumes. particle-steps/s = particles x "
+        "steps / wall time: the neighbours per particle do not change with dx, so the same code "
+        "on a machine as busy gives nearly the same figure at every dx; a run with a lower one "
+        "shared its cores with more work, and its wall time overstates what it costs.",
+        "",
+        "## Checks",
+        "",
+        *physics_checks(analysis, eurotop),
+        "",
+    ]
     lines += ["", f"![error against wall time]({plot_name})", ""]
     return "\n".join(lines)
 
@@ -564,6 +585,9 @@ def table_from_folders(args: argparse.Namespace) -> list[dict[str, Any]]:
     )
     outcomes = [_outcome(batch.read_summary(job.folder)) for job in jobs]
     table = batch.rows(jobs, outcomes)
+    for row, job in zip(table, jobs, strict=True):
+        if row["dx_m"] is None:  # no summary yet: the spacing is the swept value
+            row["dx_m"] = float(dict(job.swept)["numerics.particle_spacing"])
     batch.write_tables(table, args.out)
     return table
 

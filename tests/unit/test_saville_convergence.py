@@ -122,7 +122,15 @@ def test_the_page_from_a_batch_folder(study, tmp_path, capsys) -> None:
     assert "not usable" in extrapolated["saville_config4"][2]
     errors = table_rows(text, "## Error of each resolution", every=True)
     # config1 cites a laboratory value, config2 does not: its errors are against Richardson
-    assert errors[2] == ["saville_config1", "0.05", "0.0575", "+15.0%", "laboratory value", "16000"]
+    assert errors[2][:6] == [
+        "saville_config1",
+        "0.05",
+        "0.0575",
+        "+15.0%",
+        "laboratory value",
+        "16000",
+    ]
+    assert errors[2][6] == "10,000"  # particles x steps / wall time: 20000 x 8000 / 16000 s
     assert errors[5][3:5] == ["+25.0%", "**extrapolated value** (no laboratory value cited)"]
     assert errors[8][1:5] == ["0.05", "-", "-", "unstable: the timestep collapsed"]
     assert errors[9][3:5] == ["-", "no laboratory value cited, no usable extrapolation"]
