@@ -212,6 +212,7 @@ def batch(
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
     from sphflume import batch as batching
+    from sphflume.output.progress_log import progress_log
 
     try:
         planned = batching.plan(
@@ -262,11 +263,19 @@ def batch(
     )
     tasks = {job.index: progress.add_task(job.label, total=1.0, info="waiting") for job in planned}
 
+    log = progress_log(out)
+
     def on_event(job, kind, fraction, text) -> None:
         fields = {"info": text}
         if fraction is not None:
             fields["completed"] = fraction
         progress.update(tasks[job.index], **fields)
+        if log is None:
+            return
+        if kind == "done":
+            log.line(f"{job.label}: {text}")
+        elif fraction is not None:
+            log.update(job.label, fraction, text)
 
     try:
         with progress:

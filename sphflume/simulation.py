@@ -33,6 +33,7 @@ from sphflume.checkpoint import (
     write_checkpoint,
 )
 from sphflume.diagnostics.recorder import Recorder
+from sphflume.output.progress_log import progress_log
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PvdCollection
 from sphflume.physics.walls import DynamicWalls, wall_reach2
@@ -433,6 +434,7 @@ def run_setup(
     steps0 = model.steps
     progress = _progress(console)
     task = progress.add_task(case.case.name, total=duration, info="", completed=sim.t)
+    log = progress_log(console)
     last_update = 0.0
     try:
         with progress, StopRequest() as stop:
@@ -452,6 +454,8 @@ def run_setup(
                     rate = (model.steps - steps0) / max(now - started, 1e-9)
                     info = f"t={sim.t:.3f} s  dt={dt:.2e} s  {rate:.0f} steps/s"
                     progress.update(task, completed=sim.t, info=info)
+                    if log is not None:
+                        log.update(case.case.name, sim.t / duration, info)
                     if on_progress is not None:
                         on_progress(sim.t, duration, info)
             progress.update(task, completed=sim.t)
