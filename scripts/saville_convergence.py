@@ -293,19 +293,30 @@ def physics_checks(analysis: dict[str, Any], eurotop: dict[str, float]) -> list[
     if any(ratio_outside(q[c], eurotop.get(c)) for c in CONFIGURATIONS):
         lines.append(EUROTOP_NOTE)
     for case in CONFIGURATIONS:
-        spacings = sorted(finest[case])
-        if len(spacings) < 2 or spacings[0] != dx:
-            lines.append(f"- {case}: the change of Q* with dx needs a second resolution (pending)")
-            continue
-        coarser = spacings[1]
-        change = (q[case] - finest[case][coarser]) / q[case]
+        lines += convergence_lines(case, finest[case], analysis[case])
+    return lines
+
+
+def convergence_lines(case: str, q: dict[float, float], item: dict[str, Any]) -> list[str]:
+    """The change of Q* between a configuration's two finest finished spacings, what is needed
+    where it is not below 10 %, and the finer spacings not finished yet."""
+    spacings = sorted(q)
+    lines = []
+    if len(spacings) < 2:
+        lines.append(f"- {case}: the change of Q* with dx needs a second resolution (pending)")
+    else:
+        fine, coarser = spacings[0], spacings[1]
+        change = (q[fine] - q[coarser]) / q[fine]
         ok = abs(change) < 0.10
         lines.append(
-            f"- {case}: Q* changes by {change:+.1%} from dx = {coarser:g} m to {dx:g} m "
+            f"- {case}: Q* changes by {change:+.1%} from dx = {coarser:g} m to {fine:g} m "
             f"({'below' if ok else '**not below**'} 10 %)"
         )
         if not ok:
-            lines.append(needed_resolution(analysis[case]["extrapolation"], dx, q[case], coarser))
+            lines.append(needed_resolution(item["extrapolation"], fine, q[fine], coarser))
+    for row in sorted(item["failed"], key=lambda r: r["dx_m"] or 0.0):
+        if row["dx_m"] is not None and (not spacings or row["dx_m"] < spacings[0]):
+            lines.append(f"  dx = {row['dx_m']:g} m not finished: {row['status']} {row['message']}")
     return lines
 
 

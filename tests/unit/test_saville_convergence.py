@@ -221,3 +221,15 @@ def test_collect_gathers_the_table_from_the_run_folders(study, tmp_path) -> None
     assert "t = 12.3 s" in table["saville_config2"]["message"]
     assert table["saville_config3"]["status"] == "not run"
     assert "| saville_config1 (particle_spacing=0.1) | 0.1 |" in page.read_text()
+
+
+def test_convergence_is_checked_at_each_configurations_finest_spacings(study) -> None:
+    table = [row(case, dx, 0.05 - 0.01 * dx) for case in study.CONFIGURATIONS for dx in DX[:2]]
+    table.append(row("saville_config1", 0.05, 0.0495))
+    table.append(row("saville_config3", 0.05, None, status="interrupted", message="at t = 20 s"))
+    eurotop = dict.fromkeys(study.CONFIGURATIONS, 0.04)
+    text = "\n".join(study.physics_checks(study.analyse(table), eurotop))
+    assert "At dx = 0.075 m" in text  # the ordering: the finest spacing all four have
+    assert "saville_config1: Q* changes by +0.5% from dx = 0.075 m to 0.05 m (below 10 %)" in text
+    assert "saville_config3: Q* changes by +0.5% from dx = 0.1 m to 0.075 m (below 10 %)" in text
+    assert "dx = 0.05 m not finished: interrupted at t = 20 s" in text
