@@ -2,8 +2,9 @@
 
 Scenes: the dam break (cases/dam_break.toml) at about 5 k, 20 k and 80 k particles (only
 ``numerics.particle_spacing`` changes: a/34, a/82, a/180 with a = 0.05715 m the column width),
-and Saville's configuration 1 (cases/saville/config1.toml) at dx = 0.05 m (~20 k particles)
-with its own physics (quadratic kernel, laminar + SPS, repulsive walls, predictor-corrector).
+and Saville's configuration 1 (cases/saville/config1.toml) at dx = 0.05 m (~22 k particles)
+as shipped (Wendland C2, h = 2 dx, laminar + SPS, dynamic walls, Shepard filter,
+predictor-corrector).
 
 Each (scene, threads) pair runs in a subprocess of its own with NUMBA_NUM_THREADS set, since
 numba fixes its thread pool when it starts. There the scene is compiled (or loaded from numba's
