@@ -18,7 +18,12 @@ Re-running continues an interrupted study: ``sphflume batch`` skips every case w
 a completed run of the same case. The spacings may be run by separate invocations (``--dx 0.05``
 while another batch finishes 0.075); ``--collect`` then gathers the table of all of them. Each
 invocation that runs cases is recorded in ``OUT/study.json`` (command, date, machine, commit),
-so ``--page-only`` can state them.
+so ``--page-only`` can state them. ``--configs 3,4`` runs a subset of the configurations.
+
+The run folders are not in git; each completed run's summary.json and CSV series, and the
+study's records, are kept in ``cases/saville/results/`` (``--results``), which is. On a fresh
+checkout the study puts them back into the batch folder first, so it runs only what is missing,
+and ``--collect`` rebuilds the page from them.
 """
 
 from __future__ import annotations
@@ -50,7 +55,12 @@ CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
 DEFAULT_DX = "0.1,0.075,0.05"
 DEFAULT_OUT = ROOT / "runs" / "saville_convergence"
 DEFAULT_PAGE = ROOT / "cases" / "saville" / "VALIDATION.md"
+DEFAULT_RESULTS = ROOT / "cases" / "saville" / "results"
 STUDY_FILE = "study.json"
+# What the page needs of a completed run, kept in git (the run folders, with their snapshots and
+# checkpoints, are not): the summary and the CSV series it was computed from (`sphflume
+# reanalyse` recomputes it from them).
+KEPT_FILES = ("summary.json", "gauges.csv", "overtopping.csv", "pressures.csv")
 # The observed order from three resolutions is trusted in this range; outside it (or with two
 # resolutions, or non-monotone results) the extrapolation assumes --assumed-order.
 ORDER_RANGE = (0.5, 4.0)
@@ -379,6 +389,14 @@ def page_text(
         f"`{study.get('batch_folder', '?')}`; do not edit by hand.",
         "",
     ]
+    if study.get("results_folder"):
+        lines += [
+            f"The summary.json and CSV series of every completed run are kept in "
+            f"`{study['results_folder']}` (the run folders, with snapshots and checkpoints, are "
+            "not in git): `python scripts/saville_convergence.py --collect` rebuilds this page "
+            "from them on a fresh checkout, and the study run there skips those cases.",
+            "",
+        ]
     for number, run in enumerate(runs, start=1):
         info = run["machine"]
         cores = f"{info['cores']} cores, " if info.get("cores") else ""
@@ -478,12 +496,18 @@ def page_text(
 
 
 def write_page(
-    batch_folder: Path, page: Path, command: str, assumed_order: float = 1.0
+    batch_folder: Path,
+    page: Path,
+    command: str,
+    assumed_order: float = 1.0,
+    results: Path | None = None,
 ) -> tuple[Path, Path]:
     """Write the page and its plot from the batch folder's batch.csv and study.json."""
     table = batch.read_table(batch_folder / "batch.csv")
     study = _read_study(batch_folder)
     study["batch_folder"] = _shown(batch_folder)
+    if results is not None and results.is_dir():
+        study["results_folder"] = _shown(results)
     info = machine()
     study["page"] = {"date": _now(), "commit": info["commit"], "command": command}
     plot = page.with_name(page.stem + "_error_vs_wall_time.png")
@@ -499,6 +523,65 @@ def _read_study(folder: Path) -> dict[str, Any]:
         return {"runs": []}
 
 
+def _write_study(folder: Path, study: dict[str, Any]) -> None:
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / STUDY_FILE).write_text(json.dumps(study, indent=2) + "\n", encoding="utf-8")
+
+
+def _merge_study(source: Path, target: Path) -> None:
+    """Add to target's study.json the records of source's it lacks (runs, reanalyses)."""
+    incoming, study = _read_study(source), _read_study(target)
+    changed = False
+    for key in ("runs", "reanalyses"):
+        known = {json.dumps(item, sort_keys=True) for item in study.get(key, [])}
+        for item in incoming.get(key, []):
+            if json.dumps(item, sort_keys=True) not in known:
+                study.setdefault(key, []).append(item)
+                changed = True
+    if changed:
+        study.setdefault("runs", []).sort(key=lambda item: item.get("date", ""))
+        _write_study(target, study)
+
+
+def _copy_kept(source: Path, target: Path) -> None:
+    target.mkdir(parents=True, exist_ok=True)
+    for name in KEPT_FILES:
+        if (source / name).exists():
+            (target / name).write_bytes((source / name).read_bytes())
+
+
+def keep_results(out: Path, results: Path) -> list[str]:
+    """Copy each completed run's summary and CSV series, and the study's records, from the
+    batch folder into ``results`` (in git): the page can be rebuilt from them on another
+    checkout, and the study goes on there without running those cases again."""
+    kept = []
+    for folder in sorted(path for path in out.glob("*") if path.is_dir()):
+        summary = batch.read_summary(folder)
+        if summary is None or summary.get("status") != "completed":
+            continue
+        if batch.read_summary(results / folder.name) != summary:
+            _copy_kept(folder, results / folder.name)
+            kept.append(folder.name)
+    if (out / STUDY_FILE).exists():
+        _merge_study(out, results)
+    return kept
+
+
+def restore_results(results: Path, out: Path) -> list[str]:
+    """Put the kept results of completed runs into a batch folder that lacks them (a fresh
+    checkout): `sphflume batch` then skips those cases, and the page shows them."""
+    restored = []
+    if not results.is_dir():
+        return restored
+    for folder in sorted(path for path in results.glob("*") if path.is_dir()):
+        if (folder / "summary.json").exists() and not (out / folder.name).exists():
+            _copy_kept(folder, out / folder.name)
+            restored.append(folder.name)
+    if (results / STUDY_FILE).exists():
+        _merge_study(results, out)
+    return restored
+
+
 def _now() -> str:
     return time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
 
@@ -510,8 +593,13 @@ def _shown(path: Path) -> str:
         return str(path)
 
 
+def selected_configs(args: argparse.Namespace) -> list[Path]:
+    """The case files of --configs (all four unless a subset is named)."""
+    return [CONFIGS[int(k) - 1] for k in str(args.configs).split(",")]
+
+
 def batch_command(args: argparse.Namespace) -> list[str]:
-    command = ["sphflume", "batch", *(_shown(path) for path in CONFIGS)]
+    command = ["sphflume", "batch", *(_shown(path) for path in selected_configs(args))]
     command += ["--sweep", f"numerics.particle_spacing={args.dx}", "--out", _shown(args.out)]
     for override in args.set or []:
         command += ["--set", override]
@@ -541,12 +629,14 @@ def reanalyse_stale(out: Path) -> list[dict[str, Any]]:
         study.setdefault("reanalyses", []).append(
             {"date": _now(), "commit": machine()["commit"], "folders": changed}
         )
-        (out / STUDY_FILE).write_text(json.dumps(study, indent=2) + "\n", encoding="utf-8")
+        _write_study(out, study)
     return changed
 
 
 def run_study(args: argparse.Namespace, command: str) -> int:
     """Run (or continue) the batch; record the invocation in study.json."""
+    for name in restore_results(args.results, args.out):
+        print(f"{name}: completed earlier (kept in {_shown(args.results)}), not run again")
     if args.out.is_dir():
         for item in reanalyse_stale(args.out):
             print(
@@ -556,7 +646,7 @@ def run_study(args: argparse.Namespace, command: str) -> int:
     planned = batch_command(args)
     try:
         jobs = batch.plan(
-            CONFIGS,
+            selected_configs(args),
             args.out,
             overrides=args.set or [],
             sweeps=[f"numerics.particle_spacing={args.dx}"],
@@ -576,15 +666,17 @@ def run_study(args: argparse.Namespace, command: str) -> int:
                 "cases_to_run": to_run,
             }
         )
-        (args.out / STUDY_FILE).write_text(json.dumps(study, indent=2) + "\n", encoding="utf-8")
+        _write_study(args.out, study)
     executable = [sys.executable, "-m", "sphflume", *planned[1:]]
     process = subprocess.Popen(executable, cwd=ROOT)
     try:
-        return process.wait()
+        code = process.wait()
     except KeyboardInterrupt:
         # Ctrl-C reached the batch too: let it checkpoint its cases and exit (killing it, as
         # subprocess.run would, leaves its workers orphaned and its cases without a summary)
-        return process.wait()
+        code = process.wait()
+    keep_results(args.out, args.results)
+    return code
 
 
 def table_from_folders(args: argparse.Namespace) -> list[dict[str, Any]]:
@@ -618,8 +710,20 @@ def _outcome(summary: dict[str, Any] | None) -> batch.Outcome:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--dx", default=DEFAULT_DX, help=f"spacings in m (default {DEFAULT_DX})")
+    parser.add_argument(
+        "--configs",
+        default="1,2,3,4",
+        help="configurations to run, e.g. 1,2 (default all four; the page shows every one "
+        "the batch folder holds)",
+    )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="batch folder")
     parser.add_argument("--page", type=Path, default=DEFAULT_PAGE, help="page to write")
+    parser.add_argument(
+        "--results",
+        type=Path,
+        default=DEFAULT_RESULTS,
+        help="where completed runs' summaries and CSV series are kept (in git)",
+    )
     parser.add_argument("--jobs", type=int, help="cases at once (sphflume batch --jobs)")
     parser.add_argument("--threads", type=int, help="threads per case")
     parser.add_argument("--scheduler", help="Dask scheduler address")
@@ -644,6 +748,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "invocations, some interrupted or still going), then write the page",
     )
     args = parser.parse_args(argv)
+    if not set(str(args.configs).split(",")) <= {"1", "2", "3", "4"}:
+        parser.error(f"--configs {args.configs!r}: allowed are 1, 2, 3, 4, comma-separated")
     shown_argv = sys.argv[1:] if argv is None else list(argv)
     command = shlex.join(["python", "scripts/saville_convergence.py", *shown_argv])
     code = 0
@@ -652,16 +758,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         if code not in (0, 1):  # 1: some case failed, which the page shows
             return code
     if args.collect:
+        restore_results(args.results, args.out)
         if not args.out.is_dir():
             print(f"error: {args.out} not found: run the study first", file=sys.stderr)
             return 2
         for item in reanalyse_stale(args.out):
             print(f"reanalysed {item['folder']} (older wave count)")
+        keep_results(args.out, args.results)
         table_from_folders(args)
     if not (args.out / "batch.csv").exists():
         print(f"error: {args.out / 'batch.csv'} not found: run the study first", file=sys.stderr)
         return 2
-    page, plot = write_page(args.out, args.page, command, args.assumed_order)
+    page, plot = write_page(args.out, args.page, command, args.assumed_order, args.results)
     print(f"wrote {page} and {plot}")
     return code
 

@@ -148,7 +148,7 @@ def test_page_only_needs_a_batch_table(study, tmp_path, capsys) -> None:
 
 def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
     args = study.argparse.Namespace(dx="0.1,0.05", out=tmp_path, jobs=2, threads=None, set=None)
-    args.scheduler = None
+    args.scheduler, args.configs = None, "1,2,3,4"
     command = study.batch_command(args)
     assert command[:2] == ["sphflume", "batch"]
     assert [Path(c).name for c in command[2:6]] == [f"config{k}.toml" for k in (1, 2, 3, 4)]
@@ -165,6 +165,15 @@ def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
         [Path(c) for c in study.CONFIGS], tmp_path, sweeps=["numerics.particle_spacing=0.1,0.05"]
     )
     assert len(jobs) == 8 and {job.action for job in jobs} == {"run"}
+    args.configs = "3,4"  # a subset (the rest run elsewhere, or later)
+    assert [Path(c).name for c in study.batch_command(args)[2:4]] == ["config3.toml", "config4.toml"]
+
+
+def test_a_bad_configs_subset_is_refused(study, capsys) -> None:
+    with pytest.raises(SystemExit) as stop:
+        study.main(["--configs", "1,5", "--page-only"])
+    assert stop.value.code == 2
+    assert "allowed are 1, 2, 3, 4" in capsys.readouterr().err
 
 
 def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
@@ -196,24 +205,37 @@ def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
     assert "not yet" in study.physics_checks(analysis, eurotop)[0]
 
 
-def test_collect_gathers_the_table_from_the_run_folders(study, tmp_path) -> None:
+def run_folder(study, out: Path, config: int, summary: dict) -> Path:
+    """A run folder of the study at dx 0.1 m holding ``summary`` (and a series file)."""
     from sphflume.case.io import case_to_dict, read_case
-    from sphflume.diagnostics.overtopping import WINDOW_CONVENTION
     from sphflume.output.summary import to_jsonable
 
-    def folder_with(config: int, summary: dict) -> None:
-        folder = tmp_path / f"saville_config{config}_particle_spacing-0.1"
-        folder.mkdir()
-        (folder / "particles.pvd").write_text("<VTKFile/>")
-        case = read_case(study.CONFIGS[config - 1], ["numerics.particle_spacing=0.1"])
-        summary |= {"inputs": to_jsonable(case_to_dict(case)), "particle_spacing_m": 0.1}
-        (folder / "summary.json").write_text(json.dumps(summary))
+    folder = out / f"saville_config{config}_particle_spacing-0.1"
+    folder.mkdir(parents=True)
+    (folder / "particles.pvd").write_text("<VTKFile/>")
+    (folder / "overtopping.csv").write_text("t,volume\n0,0\n")
+    case = read_case(study.CONFIGS[config - 1], ["numerics.particle_spacing=0.1"])
+    summary |= {"inputs": to_jsonable(case_to_dict(case)), "particle_spacing_m": 0.1}
+    (folder / "summary.json").write_text(json.dumps(summary))
+    return folder
+
+
+def completed(q_star: float) -> dict:
+    from sphflume.diagnostics.overtopping import WINDOW_CONVENTION
 
     window = {"convention": WINDOW_CONVENTION}
-    folder_with(1, {"status": "completed", "overtopping": {"q_star": 0.06, "window": window}})
-    folder_with(2, {"status": "interrupted", "simulated_time_s": 12.34})
+    return {"status": "completed", "overtopping": {"q_star": q_star, "window": window}}
+
+
+def test_collect_gathers_the_table_from_the_run_folders(study, tmp_path) -> None:
+    run_folder(study, tmp_path, 1, completed(0.06))
+    run_folder(study, tmp_path, 2, {"status": "interrupted", "simulated_time_s": 12.34})
     page = tmp_path / "VALIDATION.md"
-    code = study.main(["--collect", "--dx", "0.1", "--out", str(tmp_path), "--page", str(page)])
+    results = tmp_path / "kept"
+    code = study.main(
+        ["--collect", "--dx", "0.1", "--out", str(tmp_path), "--page", str(page)]
+        + ["--results", str(results)]
+    )
     assert code == 0
     table = {row["case"]: row for row in batch.read_table(tmp_path / "batch.csv")}
     assert table["saville_config1"]["q_star"] == 0.06
@@ -221,6 +243,32 @@ def test_collect_gathers_the_table_from_the_run_folders(study, tmp_path) -> None
     assert "t = 12.3 s" in table["saville_config2"]["message"]
     assert table["saville_config3"]["status"] == "not run"
     assert "| saville_config1 (particle_spacing=0.1) | 0.1 |" in page.read_text()
+    # only the completed run is kept
+    assert [path.name for path in results.iterdir()] == ["saville_config1_particle_spacing-0.1"]
+
+
+def test_kept_results_carry_the_study_to_a_fresh_checkout(study, tmp_path) -> None:
+    out, results, fresh = tmp_path / "runs", tmp_path / "kept", tmp_path / "fresh"
+    run_folder(study, out, 1, completed(0.06))
+    run_folder(study, out, 2, {"status": "interrupted", "simulated_time_s": 3.0})
+    record = {"date": "2026-12-12 17:00 UTC", "command": "python scripts/saville_convergence.py"}
+    (out / study.STUDY_FILE).write_text(json.dumps({"runs": [record]}))
+    assert study.keep_results(out, results) == ["saville_config1_particle_spacing-0.1"]
+    assert study.keep_results(out, results) == []  # unchanged: nothing to copy again
+    kept = results / "saville_config1_particle_spacing-0.1"
+    assert sorted(path.name for path in kept.iterdir()) == ["overtopping.csv", "summary.json"]
+    # a fresh checkout: the batch folder is gone, the kept results are in git
+    assert study.restore_results(results, fresh) == ["saville_config1_particle_spacing-0.1"]
+    jobs = batch.plan(
+        [Path(study.CONFIGS[k]) for k in (0, 1)], fresh, sweeps=["numerics.particle_spacing=0.1"]
+    )
+    assert [job.action for job in jobs] == ["skip", "run"]  # config1 is not run again
+    assert json.loads((fresh / study.STUDY_FILE).read_text())["runs"] == [record]
+    # a later invocation's record joins the kept ones, none twice
+    later = {"date": "2026-12-15 08:00 UTC", "command": "python scripts/saville_convergence.py"}
+    (fresh / study.STUDY_FILE).write_text(json.dumps({"runs": [later, record]}))
+    study.keep_results(fresh, results)
+    assert json.loads((results / study.STUDY_FILE).read_text())["runs"] == [record, later]
 
 
 def test_convergence_is_checked_at_each_configurations_finest_spacings(study) -> None:
