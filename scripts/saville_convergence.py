@@ -510,6 +510,7 @@ def write_page(
         study["results_folder"] = _shown(results)
     info = machine()
     study["page"] = {"date": _now(), "commit": info["commit"], "command": command}
+    page.parent.mkdir(parents=True, exist_ok=True)
     plot = page.with_name(page.stem + "_error_vs_wall_time.png")
     plot_errors(analyse(table, assumed_order), plot)
     page.write_text(page_text(table, study, plot.name, assumed_order), encoding="utf-8")
