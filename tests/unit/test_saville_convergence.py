@@ -166,7 +166,10 @@ def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
     )
     assert len(jobs) == 8 and {job.action for job in jobs} == {"run"}
     args.configs = "3,4"  # a subset (the rest run elsewhere, or later)
-    assert [Path(c).name for c in study.batch_command(args)[2:4]] == ["config3.toml", "config4.toml"]
+    assert [Path(c).name for c in study.batch_command(args)[2:4]] == [
+        "config3.toml",
+        "config4.toml",
+    ]
 
 
 def test_a_bad_configs_subset_is_refused(study, capsys) -> None:
