@@ -393,8 +393,9 @@ def polyline_bed(points: np.ndarray, x: np.ndarray) -> np.ndarray:
     level = np.full(x.shape, -np.inf)
     for (x0, z0), (x1, z1) in zip(points[:-1], points[1:], strict=True):
         on = (x >= x0) & (x <= x1)
-        z = np.full(x.shape, max(z0, z1)) if x1 == x0 else z0 + (z1 - z0) * (x - x0) / (x1 - x0)
-        level[on] = np.maximum(level[on], z[on])
+        # only over the segment: far from a nearly vertical one the slope form overflows
+        z = max(z0, z1) if x1 == x0 else z0 + (z1 - z0) * ((x[on] - x0) / (x1 - x0))
+        level[on] = np.maximum(level[on], z)
     return level
 
 
