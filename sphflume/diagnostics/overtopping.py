@@ -17,8 +17,8 @@ WINDOW_CONVENTION = (
     "waves are counted at the toe gauge from the first one that reaches the structure: wave n "
     "starts at the n-th up-crossing of eta through its running mean over one period that is "
     "followed by a crest above H/4 (an up-crossing within T/2 of a wave's start is the splash "
-    "of its front, not a new wave); the window runs from the start of wave first_wave to the "
-    "start of wave last_wave"
+    "of its front, not a new wave; a dry gauge reads as a trough); the window runs from the "
+    "start of wave first_wave to the start of wave last_wave"
 )
 EVENTS_CONVENTION = (
     "waves are counted by overtopping events (volume rising after a pause of at least T/2; used "
@@ -58,16 +58,21 @@ def wave_starts(t: np.ndarray, eta: np.ndarray, wave_height: float, period: floa
     crests of later waves may never rise above zero. The front of a steep or broken wave can
     cross zero two or three times in a tenth of a second (splash, an overturning jet above the
     gauge); an up-crossing less than T/2 after a wave's start is taken as part of that wave.
+
+    A gauge reads NaN where it is dry: the water is at the bed, in a trough. A wave whose front
+    reaches a gauge left dry by the trough before it starts at the first wet sample.
     """
     level = eta - running_mean(t, eta, period)
+    level = np.where(np.isfinite(level), level, -np.inf)
     starts: list[float] = []
     candidate = None
     crest = -math.inf
     for k in range(1, t.size):
-        if not (math.isfinite(level[k - 1]) and math.isfinite(level[k])):
-            continue
         if level[k - 1] <= 0.0 < level[k]:
-            crossing = t[k - 1] + (t[k] - t[k - 1]) * (-level[k - 1]) / (level[k] - level[k - 1])
+            crossing = t[k]  # from a dry gauge: its first wet sample
+            if math.isfinite(level[k - 1]):
+                rise = level[k] - level[k - 1]
+                crossing = t[k - 1] + (t[k] - t[k - 1]) * (-level[k - 1]) / rise
             if starts and crossing - starts[-1] < 0.5 * period:
                 continue  # the splash of the front of the wave that started at starts[-1]
             candidate, crest = crossing, level[k]

@@ -131,6 +131,25 @@ def test_the_splash_of_a_wave_front_is_not_a_new_wave() -> None:
     assert len(clean) == 5
 
 
+def test_a_wave_reaching_a_dry_gauge_is_counted() -> None:
+    # Saville config 1, dx = 0.05 m: the toe gauge went dry (NaN) for 0.1 s in a trough and the
+    # next wave's broken front arrived at +0.25 m; skipping NaN samples lost that wave, and the
+    # window of waves 2-6 ran over five periods instead of four
+    t = np.linspace(0.0, 20.0, 1001)
+    period, height = 4.0, 1.0
+    eta = 0.5 * height * np.sin(2 * np.pi * (t - 2.0) / period) * (t > 2.0)
+    clean = wave_starts(t, eta, height, period)
+    start = clean[2]
+    eta[(t > start - 0.12) & (t < start + 0.02)] = np.nan
+    eta[(t >= start + 0.02) & (t < start + 0.1)] = 0.25
+    assert wave_starts(t, eta, height, period) == pytest.approx(clean, abs=0.1)
+    assert len(clean) == 5
+    # NaN inside a crest (a hole under an overturning jet) does not make a new wave
+    eta = 0.5 * height * np.sin(2 * np.pi * (t - 2.0) / period) * (t > 2.0)
+    eta[(t > clean[1] + 0.9) & (t < clean[1] + 1.1)] = np.nan
+    assert len(wave_starts(t, eta, height, period)) == 5
+
+
 def test_a_series_shorter_than_a_period_has_no_waves() -> None:
     # a run stopped before one period (a short batch or test run) still gets its summary
     t = np.linspace(0.0, 0.3, 31)
