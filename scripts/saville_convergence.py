@@ -702,7 +702,7 @@ def _outcome(summary: dict[str, Any] | None) -> batch.Outcome:
     status = summary.get("status", "?")
     message = ""
     if status == "interrupted":
-        message = f"interrupted at t = {summary.get('simulated_time_s', 0.0):.1f} s (resumable)"
+        message = f"at t = {summary.get('simulated_time_s', 0.0):.1f} s (resumable)"
     elif status == "unstable":
         message = ((summary.get("stability") or {}).get("diagnosis") or {}).get("detail", "")
     return batch.Outcome(status, message, summary)
