@@ -50,6 +50,7 @@ from bench import machine  # noqa: E402  (the same machine description as the be
 from sphflume import batch  # noqa: E402
 from sphflume.diagnostics.overtopping import EVENTS_CONVENTION, WINDOW_CONVENTION  # noqa: E402
 from sphflume.diagnostics.reanalysis import reanalyse  # noqa: E402
+from sphflume.output.atomic import atomic_write_bytes, atomic_write_text  # noqa: E402
 
 CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
 DEFAULT_DX = "0.1,0.075,0.05"
@@ -526,7 +527,7 @@ def _read_study(folder: Path) -> dict[str, Any]:
 
 def _write_study(folder: Path, study: dict[str, Any]) -> None:
     folder.mkdir(parents=True, exist_ok=True)
-    (folder / STUDY_FILE).write_text(json.dumps(study, indent=2) + "\n", encoding="utf-8")
+    atomic_write_text(folder / STUDY_FILE, json.dumps(study, indent=2) + "\n")
 
 
 def _merge_study(source: Path, target: Path) -> None:
@@ -548,7 +549,7 @@ def _copy_kept(source: Path, target: Path) -> None:
     target.mkdir(parents=True, exist_ok=True)
     for name in KEPT_FILES:
         if (source / name).exists():
-            (target / name).write_bytes((source / name).read_bytes())
+            atomic_write_bytes(target / name, (source / name).read_bytes())
 
 
 def keep_results(out: Path, results: Path) -> list[str]:
@@ -594,9 +595,16 @@ def _shown(path: Path) -> str:
         return str(path)
 
 
+def config_numbers(text: str) -> list[int]:
+    """--configs: comma-separated configuration numbers, 1 to 4."""
+    if not set(text.split(",")) <= {"1", "2", "3", "4"}:
+        raise argparse.ArgumentTypeError(f"{text!r}: allowed are 1, 2, 3, 4, comma-separated")
+    return [int(k) for k in text.split(",")]
+
+
 def selected_configs(args: argparse.Namespace) -> list[Path]:
     """The case files of --configs (all four unless a subset is named)."""
-    return [CONFIGS[int(k) - 1] for k in str(args.configs).split(",")]
+    return [CONFIGS[k - 1] for k in args.configs]
 
 
 def batch_command(args: argparse.Namespace) -> list[str]:
@@ -713,7 +721,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--dx", default=DEFAULT_DX, help=f"spacings in m (default {DEFAULT_DX})")
     parser.add_argument(
         "--configs",
-        default="1,2,3,4",
+        type=config_numbers,
+        default=[1, 2, 3, 4],
         help="configurations to run, e.g. 1,2 (default all four; the page shows every one "
         "the batch folder holds)",
     )
@@ -749,8 +758,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         "invocations, some interrupted or still going), then write the page",
     )
     args = parser.parse_args(argv)
-    if not set(str(args.configs).split(",")) <= {"1", "2", "3", "4"}:
-        parser.error(f"--configs {args.configs!r}: allowed are 1, 2, 3, 4, comma-separated")
     shown_argv = sys.argv[1:] if argv is None else list(argv)
     command = shlex.join(["python", "scripts/saville_convergence.py", *shown_argv])
     code = 0

@@ -148,7 +148,7 @@ def test_page_only_needs_a_batch_table(study, tmp_path, capsys) -> None:
 
 def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
     args = study.argparse.Namespace(dx="0.1,0.05", out=tmp_path, jobs=2, threads=None, set=None)
-    args.scheduler, args.configs = None, "1,2,3,4"
+    args.scheduler, args.configs = None, [1, 2, 3, 4]
     command = study.batch_command(args)
     assert command[:2] == ["sphflume", "batch"]
     assert [Path(c).name for c in command[2:6]] == [f"config{k}.toml" for k in (1, 2, 3, 4)]
@@ -165,7 +165,7 @@ def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
         [Path(c) for c in study.CONFIGS], tmp_path, sweeps=["numerics.particle_spacing=0.1,0.05"]
     )
     assert len(jobs) == 8 and {job.action for job in jobs} == {"run"}
-    args.configs = "3,4"  # a subset (the rest run elsewhere, or later)
+    args.configs = [3, 4]  # a subset (the rest run elsewhere, or later)
     assert [Path(c).name for c in study.batch_command(args)[2:4]] == [
         "config3.toml",
         "config4.toml",
