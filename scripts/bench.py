@@ -117,7 +117,9 @@ def run_worker(key: str, threads: int, steps: int, repeats: int) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def machine() -> dict:
+def machine(outputs: tuple[str, ...] = ()) -> dict:
+    """CPU, commit and library versions; `outputs` are paths a script writes itself (its
+    results), which do not count as uncommitted changes to the code that produced them."""
     model = platform.processor() or "unknown CPU"
     physical = None
     try:
@@ -138,7 +140,8 @@ def machine() -> dict:
             check=True,
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", "."]
+            + [f":(exclude){path}" for path in outputs],
             cwd=ROOT,
             capture_output=True,
             text=True,

@@ -57,6 +57,13 @@ DEFAULT_DX = "0.1,0.075,0.05"
 DEFAULT_OUT = ROOT / "runs" / "saville_convergence"
 DEFAULT_PAGE = ROOT / "cases" / "saville" / "VALIDATION.md"
 DEFAULT_RESULTS = ROOT / "cases" / "saville" / "results"
+# What the study writes into the checkout: kept results waiting to be committed are not
+# changes to the code that produced them.
+STUDY_OUTPUTS = (
+    "cases/saville/results",
+    "cases/saville/VALIDATION.md",
+    "cases/saville/VALIDATION_error_vs_wall_time.png",
+)
 STUDY_FILE = "study.json"
 # What the page needs of a completed run, kept in git (the run folders, with their snapshots and
 # checkpoints, are not): the summary and the CSV series it was computed from (`sphflume
@@ -509,7 +516,7 @@ def write_page(
     study["batch_folder"] = _shown(batch_folder)
     if results is not None and results.is_dir():
         study["results_folder"] = _shown(results)
-    info = machine()
+    info = machine(STUDY_OUTPUTS)
     study["page"] = {"date": _now(), "commit": info["commit"], "command": command}
     page.parent.mkdir(parents=True, exist_ok=True)
     plot = page.with_name(page.stem + "_error_vs_wall_time.png")
@@ -636,7 +643,7 @@ def reanalyse_stale(out: Path) -> list[dict[str, Any]]:
     if changed:
         study = _read_study(out)
         study.setdefault("reanalyses", []).append(
-            {"date": _now(), "commit": machine()["commit"], "folders": changed}
+            {"date": _now(), "commit": machine(STUDY_OUTPUTS)["commit"], "folders": changed}
         )
         _write_study(out, study)
     return changed
@@ -669,7 +676,7 @@ def run_study(args: argparse.Namespace, command: str) -> int:
         study.setdefault("runs", []).append(
             {
                 "date": _now(),
-                "machine": machine(),
+                "machine": machine(STUDY_OUTPUTS),
                 "command": command,
                 "batch_command": shlex.join(planned),
                 "cases_to_run": to_run,
