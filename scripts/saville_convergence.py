@@ -100,11 +100,11 @@ def richardson(dx: Sequence[float], q: Sequence[float], assumed_order: float = 1
     note = ""
     if len(pairs) >= 3:
         (h1, q1), (h2, q2), (h3, q3) = pairs[-3:]
-        order = _observed_order(h1, h2, h3, q1, q2, q3)
+        order, why_not = _observed_order(h1, h2, h3, q1, q2, q3)
         if order is not None:
             value = q3 - (q2 - q3) * h3**order / (h2**order - h3**order)
             return Extrapolation(value, order, True, "observed order, finest three")
-        note = "no observed order in [{:g}, {:g}] (non-monotone or erratic); ".format(*ORDER_RANGE)
+        note = "no observed order in [{:g}, {:g}] ({}); ".format(*ORDER_RANGE, why_not)
     (h2, q2), (h3, q3) = pairs[-2:]
     p = assumed_order
     value = q3 - (q2 - q3) * h3**p / (h2**p - h3**p)
@@ -114,21 +114,27 @@ def richardson(dx: Sequence[float], q: Sequence[float], assumed_order: float = 1
     return Extrapolation(value, p, False, note)
 
 
-def _observed_order(h1, h2, h3, q1, q2, q3) -> float | None:
+def _observed_order(h1, h2, h3, q1, q2, q3) -> tuple[float | None, str]:
+    """The order p of Q*(dx) = value + C dx^p through three resolutions, or None and why not."""
     if q2 == q3 or (q1 - q2) / (q2 - q3) <= 0.0:
-        return None
+        return None, "non-monotone in dx"
     ratio = (q1 - q2) / (q2 - q3)
 
     def excess(p: float) -> float:  # increasing in p for h1 > h2 > h3
         return (h1**p - h2**p) / (h2**p - h3**p) - ratio
 
     low, high = ORDER_RANGE
-    if excess(low) > 0.0 or excess(high) < 0.0:
-        return None
+    if excess(low) > 0.0:
+        return None, (
+            "the change does not shrink as dx is refined: these resolutions are not yet in "
+            "the asymptotic range"
+        )
+    if excess(high) < 0.0:
+        return None, f"observed order above {high:g}"
     for _ in range(100):
         middle = 0.5 * (low + high)
         low, high = (middle, high) if excess(middle) < 0.0 else (low, middle)
-    return 0.5 * (low + high)
+    return 0.5 * (low + high), ""
 
 
 def analyse(table: Sequence[dict[str, Any]], assumed_order: float = 1.0) -> dict[str, Any]:
@@ -328,10 +334,10 @@ def convergence_lines(case: str, q: dict[float, float], item: dict[str, Any]) ->
         ok = abs(change) < 0.10
         lines.append(
             f"- {case}: Q* changes by {change:+.1%} from dx = {coarser:g} m to {fine:g} m "
-            f"({'below' if ok else '**not below**'} 10 %)"
+            f"(of the finer value; {'below' if ok else '**not below**'} 10 %)"
         )
         if not ok:
-            lines.append(needed_resolution(item["extrapolation"], fine, q[fine], coarser))
+            lines.append(needed_resolution(case, item["extrapolation"], fine, q[fine], coarser))
     for row in sorted(item["failed"], key=lambda r: r["dx_m"] or 0.0):
         if row["dx_m"] is not None and (not spacings or row["dx_m"] < spacings[0]):
             lines.append(f"  dx = {row['dx_m']:g} m not finished: {row['status']} {row['message']}")
@@ -361,17 +367,26 @@ def spacing_for_change(
     return low
 
 
-def needed_resolution(extrapolation: Extrapolation, dx: float, q: float, coarser: float) -> str:
+def needed_resolution(
+    case: str, extrapolation: Extrapolation, dx: float, q: float, coarser: float
+) -> str:
     """The page's answer to "what resolution is needed" when dx is not yet converged."""
     needed = spacing_for_change(extrapolation, dx, q, coarser / dx)
     if needed is None:
         return "  needed resolution: no usable extrapolation to estimate it from"
     order = "observed" if extrapolation.observed else "assumed"
-    return (
+    line = (
         f"  needed resolution: by the extrapolation ({order} order {extrapolation.order:.2g}), "
         f"refining by {coarser / dx:.3g}x changes Q* by less than 10 % from dx = {needed:.2g} m, "
         f"about {(dx / needed) ** 3:.0f}x the wall time of dx = {dx:g} m (cost ~ dx^-3)"
     )
+    if not extrapolation.observed:
+        number = case.removeprefix("saville_config")
+        line += (
+            "; with an assumed order this is an estimate, to be confirmed by runs there "
+            f"(`python scripts/saville_convergence.py --configs {number} --dx {needed:.2g}`)"
+        )
+    return line
 
 
 def _throughput(row: dict[str, Any]) -> float | None:

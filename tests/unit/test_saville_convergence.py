@@ -78,13 +78,18 @@ def test_richardson_recovers_the_order_for_any_spacing_ratio(study) -> None:
         assert result.observed
         assert result.order == pytest.approx(order, rel=1e-6)
         assert result.value == pytest.approx(0.04, rel=1e-9)
-    # non-monotone: the assumed order on the finest two, said so
+    # a change that grows as dx is refined: the assumed order on the finest two, said so
     result = study.richardson(dx, [0.01, 0.011, 0.0125], assumed_order=1.0)
     assert not result.observed and "assumed order 1" in result.note
+    assert "not yet in the asymptotic range" in result.note
     assert result.value == pytest.approx(0.0125 - (0.011 - 0.0125) * 0.05 / (0.075 - 0.05))
     # a negative extrapolated discharge is reported as not usable
     result = study.richardson(dx, [0.01, 0.02, 0.012])
     assert result.value is None and "not usable" in result.note
+    assert "non-monotone" in result.note
+    # a change that shrinks faster than dx^4
+    result = study.richardson(dx, [0.02, 0.011, 0.0109])
+    assert not result.observed and "above 4" in result.note
     assert study.richardson([0.1], [0.02]).value is None
 
 
@@ -194,14 +199,16 @@ def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
     text = "\n".join(study.physics_checks(analysis, eurotop))
     assert "At dx = 0.05 m" in text and "**no**" not in text
     assert (
-        "saville_config2: Q* changes by -20.0% from dx = 0.075 m to 0.05 m (**not below** 10 %)"
-        in text
+        "saville_config2: Q* changes by -20.0% from dx = 0.075 m to 0.05 m "
+        "(of the finer value; **not below** 10 %)" in text
     )
     # two resolutions: assumed order 1, Q*_0 = 0.006, C = 0.08; the change from 1.5 dx to dx,
     # 0.04 dx / (0.006 + 0.08 dx), falls below 10 % at dx = 0.01875 m: 19x the wall time
     assert (
         "needed resolution: by the extrapolation (assumed order 1), refining by 1.5x changes Q* "
-        "by less than 10 % from dx = 0.019 m, about 19x the wall time of dx = 0.05 m" in text
+        "by less than 10 % from dx = 0.019 m, about 19x the wall time of dx = 0.05 m "
+        "(cost ~ dx^-3); with an assumed order this is an estimate, to be confirmed by runs there "
+        "(`python scripts/saville_convergence.py --configs 2 --dx 0.019`)" in text
     )
     assert "saville_config3: Q* / EurOtop 2018 = 1.86 (within a factor of 2)" in text
     analysis = study.analyse([r for r in table if r["case"] != "saville_config4"])
@@ -281,6 +288,7 @@ def test_convergence_is_checked_at_each_configurations_finest_spacings(study) ->
     eurotop = dict.fromkeys(study.CONFIGURATIONS, 0.04)
     text = "\n".join(study.physics_checks(study.analyse(table), eurotop))
     assert "At dx = 0.075 m" in text  # the ordering: the finest spacing all four have
-    assert "saville_config1: Q* changes by +0.5% from dx = 0.075 m to 0.05 m (below 10 %)" in text
-    assert "saville_config3: Q* changes by +0.5% from dx = 0.1 m to 0.075 m (below 10 %)" in text
+    finer = "(of the finer value; below 10 %)"
+    assert f"saville_config1: Q* changes by +0.5% from dx = 0.075 m to 0.05 m {finer}" in text
+    assert f"saville_config3: Q* changes by +0.5% from dx = 0.1 m to 0.075 m {finer}" in text
     assert "dx = 0.05 m not finished: interrupted at t = 20 s" in text
