@@ -57,12 +57,17 @@ DEFAULT_DX = "0.1,0.075,0.05"
 DEFAULT_OUT = ROOT / "runs" / "saville_convergence"
 DEFAULT_PAGE = ROOT / "cases" / "saville" / "VALIDATION.md"
 DEFAULT_RESULTS = ROOT / "cases" / "saville" / "results"
+
+
+def plot_path(page: Path) -> Path:
+    """The page's plot of error against wall time, beside it."""
+    return page.with_name(page.stem + "_error_vs_wall_time.png")
+
+
 # What the study writes into the checkout: kept results waiting to be committed are not
 # changes to the code that produced them.
-STUDY_OUTPUTS = (
-    "cases/saville/results",
-    "cases/saville/VALIDATION.md",
-    "cases/saville/VALIDATION_error_vs_wall_time.png",
+STUDY_OUTPUTS = tuple(
+    str(path.relative_to(ROOT)) for path in (DEFAULT_RESULTS, DEFAULT_PAGE, plot_path(DEFAULT_PAGE))
 )
 STUDY_FILE = "study.json"
 # What the page needs of a completed run, kept in git (the run folders, with their snapshots and
@@ -534,7 +539,7 @@ def write_page(
     info = machine(STUDY_OUTPUTS)
     study["page"] = {"date": _now(), "commit": info["commit"], "command": command}
     page.parent.mkdir(parents=True, exist_ok=True)
-    plot = page.with_name(page.stem + "_error_vs_wall_time.png")
+    plot = plot_path(page)
     plot_errors(analyse(table, assumed_order), plot)
     page.write_text(page_text(table, study, plot.name, assumed_order), encoding="utf-8")
     return page, plot
