@@ -376,10 +376,21 @@ class NoMotion:
         return _like_z(np.float64(0.0), z)
 
 
+def _scalar_ramp(t: float, ramp_time: float) -> tuple[float, float]:
+    """:func:`ramp` and :func:`ramp_rate` at one time, in plain floats (the same operations): the
+    paddle is placed twice a step, where numpy's set-up for a scalar would cost more than the
+    arithmetic."""
+    if ramp_time == 0.0:
+        return (1.0 if t >= 0.0 else 0.0), 0.0
+    s = min(max(t / ramp_time, 0.0), 1.0)
+    value = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
+    rate = 30.0 / ramp_time * s**2 * (1.0 - s) ** 2
+    return value, rate
+
+
 def _ramped_sine(t: float, omega: float, phase: float, ramp_time: float) -> tuple[float, float]:
     r"""Return :math:`f = r(t)\sin(\omega t + \phi)` and :math:`\dot f`, product rule exactly."""
-    r = float(ramp(t, ramp_time))
-    r_dot = float(ramp_rate(t, ramp_time))
+    r, r_dot = _scalar_ramp(t, ramp_time)
     angle = omega * t + phase
     value = r * math.sin(angle)
     rate = r_dot * math.sin(angle) + r * omega * math.cos(angle)

@@ -43,3 +43,18 @@ def _delta_sph(diffusion, rho_i, rho_j, dz, F, volume_j):
     # psi_ij . grad_i W_ij = 2 d_rho (-r_ij . F r_ij) / r^2 = -2 d_rho F
     d_rho = (rho_j - rho_i) - diffusion.hydrostatic_gradient * dz
     return -2.0 * diffusion.delta * diffusion.h * diffusion.c0 * d_rho * F * volume_j
+
+
+@fast_role
+def diffuses(diffusion):
+    """Whether the term adds a diffusive density rate (a compile-time constant)."""
+
+
+@diffuses.implements(NoDensityDiffusion)
+def _no_diffusion_term(diffusion):
+    return False
+
+
+@diffuses.implements(DeltaSPH)
+def _diffusion_term(diffusion):
+    return True

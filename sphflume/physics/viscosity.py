@@ -116,3 +116,19 @@ def _no_strain(turb):
 @uses_strain_rate.implements(SPSTurbulence)
 def _strain(turb):
     return True
+
+
+@fast_role
+def uses_sound_speed(visc):
+    """Whether the viscous term reads the neighbour's sound speed (a compile-time constant)."""
+
+
+@uses_sound_speed.implements(ArtificialViscosity)
+def _sound_speed_used(visc):
+    return True
+
+
+@uses_sound_speed.implements(NoViscosity)
+@uses_sound_speed.implements(LaminarViscosity)
+def _sound_speed_unused(visc):
+    return False

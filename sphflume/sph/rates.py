@@ -20,9 +20,14 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from sphflume.physics.density import density_diffusion
+from sphflume.physics.density import density_diffusion, diffuses
 from sphflume.physics.eos import pressure_and_sound_speed
-from sphflume.physics.viscosity import sps_stress, uses_strain_rate, viscous_acceleration
+from sphflume.physics.viscosity import (
+    sps_stress,
+    uses_sound_speed,
+    uses_strain_rate,
+    viscous_acceleration,
+)
 from sphflume.physics.walls import (
     boundary_acceleration,
     evolves_density,
@@ -220,6 +225,12 @@ def _strain_rate_stress(pass_, physics, particles, start, index, rates, first, l
         tzz[i] = tzz_i
 
 
+# Rows of the rates pass's pair buffer: what the gather of a particle's neighbours leaves for the
+# pair arithmetic, which then reads contiguous memory and runs in SIMD lanes.
+DX, DZ, DU, DW, MASS, P_RHO2, RHO, SOUND, INV_RHO, FLUID_J, TXX, TXZ, TZZ, MU = range(14)
+PAIR_ROWS = 14
+
+
 @particle_pass.implements(RatesPass)
 def _momentum_continuity(pass_, physics, particles, start, index, rates, first, last):
     """Accelerations and density rates (DESIGN section 1, signs corrected):
@@ -229,6 +240,12 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
     mu_max_i = max_j |h v_ij . r_ij / (r_ij^2 + eta^2)| feeds the Monaghan-Kos timestep.
     With SPS, the strain rate of the same pairs gives the stress of the next evaluation
     (txx_next, ...); the SPS term here uses txx, ...
+
+    Each particle's pairs are done in two loops: a gather of the neighbours' numbers into the
+    rows of a buffer (and the repulsive walls' force, which is no sum of kernel terms), then the
+    arithmetic over the buffer with no branch: a pair outside the support, or one that does
+    not interact as fluid, has F = 0 and so adds nothing. That second loop is what the compiler
+    can vectorise; over the neighbour list itself it cannot.
     """
     x = particles.x
     z = particles.z
@@ -255,79 +272,116 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
     r_max = support_radius(physics.kernel)
     r2_max = r_max * r_max
     wall_r2 = wall_reach2(physics.walls)
-    strain = uses_strain_rate(physics.turbulence)  # a compile-time constant
+    # what the terms read of a neighbour beyond its position, velocity, mass, P/rho^2 and
+    # density (compile-time constants: a scene gathers only what its terms use)
+    strain = uses_strain_rate(physics.turbulence)
+    sound = uses_sound_speed(physics.viscosity)
+    diffusion = diffuses(physics.diffusion)
+    most = 0
+    for i in range(first, last):
+        most = max(most, start[i + 1] - start[i])
+    pairs = np.empty((PAIR_ROWS, most))
+    pdx, pdz, pdu, pdw = pairs[DX], pairs[DZ], pairs[DU], pairs[DW]
+    pm, pp, prho, pc, pinv = pairs[MASS], pairs[P_RHO2], pairs[RHO], pairs[SOUND], pairs[INV_RHO]
+    pfluid, pxx, pxz, pzz, pmu = pairs[FLUID_J], pairs[TXX], pairs[TXZ], pairs[TZZ], pairs[MU]
+    outside = 2.0 * r_max  # where a pair that must add nothing is put
     for i in range(first, last):
         moves = kind[i] == FLUID
         ax = az = drho = mu_max = 0.0
         dudx = dudz = dwdx = dwdz = 0.0
         if moves or evolves_density(physics.walls, kind[i]):
-            # particle i's numbers in locals: the wall term's cos() call would otherwise keep
-            # the compiler from hoisting their loads out of the pair loop
             x_i, z_i, u_i, w_i, rho_i = x[i], z[i], u[i], w[i], rho[i]
             c_i, p_rho2_i, inv_rho_i = c[i], p_rho2[i], inv_rho[i]
             txx_i, txz_i, tzz_i = txx[i], txz[i], tzz[i]
-            for k in range(start[i], start[i + 1]):
-                j = np.uint64(index[k])
+            first_pair = start[i]
+            count = start[i + 1] - first_pair
+            fluid_mask = diffusion or not moves
+            for k in range(count):
+                j = np.uint64(index[first_pair + k])
                 dx, dz = x_i - x[j], z_i - z[j]
-                r2 = dx * dx + dz * dz
                 du, dw = u_i - u[j], w_i - w[j]
-                if interacts_as_fluid(physics.walls, kind[j]):
-                    if r2 >= r2_max:
-                        continue
-                    F = kernel_gradient_factor(physics.kernel, math.sqrt(r2))
-                    rho_j = rho[j]
-                    volume_j = m[j] * inv_rho[j]
-                    vr = du * dx + dw * dz
-                    if moves or kind[j] == FLUID:
-                        # a wall's density answers the fluid only (Crespo et al. 2007; DualSPHysics
-                        # has no wall-wall pairs): a paddle sliding over the bed would otherwise
-                        # compress both with no fluid involved
-                        drho += m[j] * vr * F
-                    if moves and kind[j] == FLUID:
-                        # fluid-fluid only: a wall's density continues the hydrostatic profile
-                        # below the bed, which diffusion would smear into the fluid
-                        drho += density_diffusion(physics.diffusion, rho_i, rho_j, dz, F, volume_j)
-                    mu_max = max(mu_max, abs(physics.h * vr / (r2 + physics.eta2)))
-                    if moves:
-                        # m_j (P_i/rho_i^2 + P_j/rho_j^2) F_ij
-                        pressure_ij = m[j] * (p_rho2_i + p_rho2[j]) * F
-                        vx, vz = viscous_acceleration(
-                            physics.viscosity, du, dw, dx, dz, r2, F, rho_i, rho_j, c_i, c[j], m[j]
+                if not interacts_as_fluid(physics.walls, kind[j]):
+                    if moves and dx * dx + dz * dz < wall_r2:
+                        bx, bz = boundary_acceleration(
+                            physics.walls, kind[j], dx, dz, du, dw, nx[j], nz[j], z_i
                         )
-                        ax += -pressure_ij * dx + vx
-                        az += -pressure_ij * dz + vz
-                        if strain:
-                            sx, sz = sps_acceleration(
-                                physics.turbulence,
-                                txx_i,
-                                txz_i,
-                                tzz_i,
-                                txx[j],
-                                txz[j],
-                                tzz[j],
-                                inv_rho_i,
-                                inv_rho[j],
-                                F,
-                                dx,
-                                dz,
-                                m[j],
-                            )
-                            ax += sx
-                            az += sz
-                            vF_j = volume_j * F
-                            dudx -= vF_j * du * dx
-                            dudz -= vF_j * du * dz
-                            dwdx -= vF_j * dw * dx
-                            dwdz -= vF_j * dw * dz
-                elif moves and r2 < wall_r2:
-                    bx, bz = boundary_acceleration(
-                        physics.walls, kind[j], dx, dz, du, dw, nx[j], nz[j], z_i
-                    )
-                    ax += bx
-                    az += bz
+                        ax += bx
+                        az += bz
+                    dx = outside
+                pdx[k], pdz[k], pdu[k], pdw[k] = dx, dz, du, dw
+                pm[k], pp[k], prho[k], pinv[k] = m[j], p_rho2[j], rho[j], inv_rho[j]
+                if sound:
+                    pc[k] = c[j]
+                if fluid_mask:
+                    pfluid[k] = 1.0 if kind[j] == FLUID else 0.0
+                if strain:
+                    pxx[k], pxz[k], pzz[k] = txx[j], txz[j], tzz[j]
             if moves:
+                for k in range(count):
+                    dx, dz, du, dw = pdx[k], pdz[k], pdu[k], pdw[k]
+                    m_j, rho_j = pm[k], prho[k]
+                    r2 = dx * dx + dz * dz
+                    inside = r2 < r2_max
+                    F = kernel_gradient_factor(physics.kernel, math.sqrt(r2)) if inside else 0.0
+                    volume_j = m_j * pinv[k]
+                    vr = du * dx + dw * dz
+                    drho += m_j * vr * F
+                    # fluid-fluid only: a wall's density continues the hydrostatic profile
+                    # below the bed, which diffusion would smear into the fluid
+                    if diffusion:
+                        drho += pfluid[k] * density_diffusion(
+                            physics.diffusion, rho_i, rho_j, dz, F, volume_j
+                        )
+                    mu = abs(physics.h * vr / (r2 + physics.eta2))
+                    pmu[k] = mu if inside else 0.0
+                    # m_j (P_i/rho_i^2 + P_j/rho_j^2) F_ij
+                    pressure_ij = m_j * (p_rho2_i + pp[k]) * F
+                    c_j = pc[k] if sound else 0.0
+                    vx, vz = viscous_acceleration(
+                        physics.viscosity, du, dw, dx, dz, r2, F, rho_i, rho_j, c_i, c_j, m_j
+                    )
+                    ax += -pressure_ij * dx + vx
+                    az += -pressure_ij * dz + vz
+                    if strain:
+                        sx, sz = sps_acceleration(
+                            physics.turbulence,
+                            txx_i,
+                            txz_i,
+                            tzz_i,
+                            pxx[k],
+                            pxz[k],
+                            pzz[k],
+                            inv_rho_i,
+                            pinv[k],
+                            F,
+                            dx,
+                            dz,
+                            m_j,
+                        )
+                        ax += sx
+                        az += sz
+                        vF_j = volume_j * F
+                        dudx -= vF_j * du * dx
+                        dudz -= vF_j * du * dz
+                        dwdx -= vF_j * dw * dx
+                        dwdz -= vF_j * dw * dz
                 ax += physics.gx
                 az += physics.gz
+            else:
+                # a wall's density answers the fluid only (Crespo et al. 2007; DualSPHysics has
+                # no wall-wall pairs): a paddle sliding over the bed would otherwise compress
+                # both with no fluid involved
+                for k in range(count):
+                    dx, dz, du, dw = pdx[k], pdz[k], pdu[k], pdw[k]
+                    r2 = dx * dx + dz * dz
+                    inside = r2 < r2_max
+                    F = kernel_gradient_factor(physics.kernel, math.sqrt(r2)) if inside else 0.0
+                    vr = du * dx + dw * dz
+                    drho += pfluid[k] * pm[k] * vr * F
+                    mu = abs(physics.h * vr / (r2 + physics.eta2))
+                    pmu[k] = mu if inside else 0.0
+            for k in range(count):
+                mu_max = max(mu_max, pmu[k])
         ax_out[i] = ax
         az_out[i] = az
         drho_out[i] = drho
@@ -377,7 +431,7 @@ def _shepard_density(pass_, physics, particles, start, index, rates, first, last
 BLOCK = 64
 
 
-@njit(parallel=True, cache=True, fastmath=FAST_MATH)
+@njit(parallel=True, cache=True, fastmath=FAST_MATH, error_model="numpy")
 def _for_each_particle(
     pass_,
     kernel,

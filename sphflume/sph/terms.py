@@ -64,7 +64,13 @@ def role(stub: Callable[..., Any], fastmath: set[str] | bool = False) -> Callabl
 
     # numba matches the typing function's signature against the implementation's
     select.__signature__ = inspect.signature(stub)
-    overload(dispatch, jit_options={"cache": True, "fastmath": fastmath})(select)
+    jit_options = {"cache": True, "fastmath": fastmath}
+    if fastmath:
+        # a float division is then an instruction, not a branch to a ZeroDivisionError that
+        # keeps the pair loops from being vectorised; a zero divisor gives inf or NaN instead,
+        # which the stability monitor reports
+        jit_options["error_model"] = "numpy"
+    overload(dispatch, jit_options=jit_options)(select)
     dispatch.implements = implements
     dispatch.implementations = implementations
     return dispatch

@@ -17,15 +17,18 @@ def stable_timestep(h: float, cfl: float, kind, ax, az, c, mu_max, evolves) -> f
     F_a includes gravity and c_a is the local sound speed (as the SPHysics code does). ``evolves``
     marks the particles whose density is integrated (fluid, and dynamic walls).
     """
-    dt_f = np.inf
-    dt_cv = np.inf
+    # min_a sqrt(h/|F_a|) = sqrt(h/max_a |F_a|) and min_a h/(c_a + mu_a) = h/max_a (c_a + mu_a)
+    # exactly (correctly rounded monotone operations): two max reductions, no root or division
+    # per particle
+    acc2_max = 0.0
+    speed_max = 0.0
     for i in range(kind.size):
         if kind[i] == FLUID:
-            acc = math.sqrt(ax[i] * ax[i] + az[i] * az[i])
-            if acc > 0.0:
-                dt_f = min(dt_f, math.sqrt(h / acc))
+            acc2_max = max(acc2_max, ax[i] * ax[i] + az[i] * az[i])
         if evolves[i]:
-            dt_cv = min(dt_cv, h / (c[i] + mu_max[i]))
+            speed_max = max(speed_max, c[i] + mu_max[i])
+    dt_f = math.sqrt(h / math.sqrt(acc2_max)) if acc2_max > 0.0 else np.inf
+    dt_cv = h / speed_max if speed_max > 0.0 else np.inf
     return cfl * min(dt_f, dt_cv)
 
 

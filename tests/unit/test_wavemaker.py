@@ -13,6 +13,7 @@ from sphflume.wavemaker import (
     FlexiblePistonMotion,
     NoMotion,
     PistonMotion,
+    _scalar_ramp,
     flexible_displacement_amplitude,
     flexible_displacement_profile,
     make_motion,
@@ -162,6 +163,14 @@ def test_ramp_rate_is_derivative() -> None:
     t = np.linspace(0.01, 1.99, 50)
     fd = (ramp(t + h, ramp_time) - ramp(t - h, ramp_time)) / (2.0 * h)
     np.testing.assert_allclose(ramp_rate(t, ramp_time), fd, atol=1e-8)
+
+
+@pytest.mark.parametrize("ramp_time", [0.0, 1e-3, 2.0, 4.73])
+def test_scalar_ramp_gives_ramp_and_ramp_rate_bit_for_bit(ramp_time: float) -> None:
+    # the paddle is placed with the scalar path; a run must not depend on which path it took
+    times = np.concatenate([np.linspace(-1.0, 12.0, 4001), [0.0, ramp_time]])
+    for t in map(float, times):
+        assert _scalar_ramp(t, ramp_time) == (ramp(t, ramp_time), ramp_rate(t, ramp_time))
 
 
 def test_zero_ramp_time_is_a_step() -> None:
