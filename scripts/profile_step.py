@@ -10,6 +10,8 @@ share of the step. Pair interactions per second count the pairs closer than the 
     python scripts/profile_step.py --case cases/dam_break.toml \
         --set numerics.particle_spacing=0.000697
     python scripts/profile_step.py --threads 2 --steps 400
+    python scripts/profile_step.py --from-run runs/saville_diagnosis/leapfrog_dx0.05 \
+        --set run.duration=60   # a developed flow (duration past the checkpoint)
 """
 
 from __future__ import annotations
@@ -31,21 +33,37 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[], dest="overrides")
     parser.add_argument("--steps", type=int, default=300)
     parser.add_argument("--skip", type=float, default=0.0, help="simulated s run before timing")
+    parser.add_argument(
+        "--from-run",
+        type=Path,
+        help="start from the checkpoint of this run folder (same case and dx): the waves, "
+        "breaking and overtopping of a developed flow rather than water at rest",
+    )
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     os.environ["NUMBA_NUM_THREADS"] = str(args.threads)
     sys.path.insert(0, str(ROOT))
-    for line in profile(args.case, args.overrides, args.steps, args.skip, args.threads):
+    for line in profile(
+        args.case, args.overrides, args.steps, args.skip, args.threads, args.from_run
+    ):
         print(line)
 
 
-def profile(case: str, overrides: list[str], steps: int, skip: float, threads: int) -> list[str]:
+def profile(
+    case: str,
+    overrides: list[str],
+    steps: int,
+    skip: float,
+    threads: int,
+    from_run: Path | None = None,
+) -> list[str]:
     import numba
     import numpy as np
 
     from sphflume import simulation as sim_module
     from sphflume.build import build_setup
     from sphflume.case.io import read_case
+    from sphflume.checkpoint import CHECKPOINT, read_checkpoint
     from sphflume.sph import rates as rates_module
     from sphflume.sph.kernels import support_radius
 
@@ -80,6 +98,12 @@ def profile(case: str, overrides: list[str], steps: int, skip: float, threads: i
     with tempfile.TemporaryDirectory() as out:
         simulation = sim_module.Simulation(setup, Path(out), overwrite=True, resume=False)
         model = simulation.model
+        if from_run is not None:
+            saved = read_checkpoint(from_run / CHECKPOINT)
+            model.restore(saved.particles, saved.steps, saved.force_evaluations)
+            simulation.t = saved.t
+            for schedule in (simulation.snapshot_times, simulation.probe_times):
+                schedule.due(simulation.t)
         while simulation.t < skip:
             simulation.step(setup.case.run.duration)
         model.neighbours.update = timed("neighbour list", model.neighbours.update)

@@ -32,6 +32,7 @@ from sphflume.checkpoint import (
     write_checkpoint,
 )
 from sphflume.diagnostics.recorder import Recorder
+from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED
 from sphflume.output.progress_log import progress_log
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PvdCollection
@@ -57,7 +58,6 @@ from sphflume.threads import (
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import land_on, stable_timestep
 
-FLUID, WALL, PADDLE = 0, 1, 2
 REORDER_INTERVAL = 50
 # Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
 # pairs, and lasts until some particle has moved 5 % of 2h (10 to 20 steps in the dam break and
@@ -95,6 +95,7 @@ class Model:
         bed_z: float,
     ):
         self.physics = physics
+        self.box = box
         self.cfl = cfl
         scheme = INTEGRATORS[integrator]
         self.scheme = scheme._replace(
@@ -139,8 +140,35 @@ class Model:
         particles.u[self.paddle] = self.motion.velocity(t, heights)
 
     def reorder(self) -> None:
-        """Sort all arrays by cell so that neighbours are near in memory."""
+        """Retire the fluid that left the domain, then sort all arrays by cell so that
+        neighbours are near in memory."""
+        self._retire_lost()
         self.select(cell_order(self.grid, self.particles.x, self.particles.z))
+
+    def _retire_lost(self) -> int:
+        """Make every fluid particle outside the domain box ``RETIRED``: parked at rest below
+        the box, beyond the reach of anything inside it, and no longer integrated. Returns how
+        many were retired now.
+
+        A particle that leaks through a wall would otherwise fall for ever, ever faster: the
+        neighbour list, rebuilt whenever some particle has moved half its skin, was then rebuilt
+        at every step (a dx = 0.05 m Saville run went 1.8 times slower for one such particle).
+        The overtopping line keeps counting a retired particle where it was when it left; the
+        summary counts it as lost, as before.
+        """
+        p = self.particles
+        x_min, x_max, z_min, z_max = self.box
+        outside = (p.kind == FLUID) & ~(
+            (p.x >= x_min) & (p.x <= x_max) & (p.z >= z_min) & (p.z <= z_max)
+        )
+        lost = np.flatnonzero(outside)
+        if lost.size:
+            p.kind[lost] = RETIRED
+            p.x[lost] = np.clip(np.nan_to_num(p.x[lost]), x_min, x_max)
+            p.z[lost] = z_min - 2.0 * self.radius
+            p.u[lost] = 0.0
+            p.w[lost] = 0.0
+        return int(lost.size)
 
     def select(self, order: np.ndarray) -> None:
         """Keep the particles ``order`` lists, in that order (every per-particle array)."""
@@ -280,12 +308,12 @@ def warm_up(setup: Setup) -> float:
 
 
 def _lost_particles(model: Model, box: tuple[float, float, float, float]) -> np.ndarray:
+    """Ids of the fluid outside the domain: retired, or gone since the last re-sort."""
     p = model.particles
     x_min, x_max, z_min, z_max = box
-    fluid = p.kind == FLUID
     outside = ~(np.isfinite(p.x) & np.isfinite(p.z))
     outside |= (p.x < x_min) | (p.x > x_max) | (p.z < z_min) | (p.z > z_max)
-    return model.ids[fluid & outside]
+    return model.ids[((p.kind == FLUID) & outside) | (p.kind == RETIRED)]
 
 
 def holds_run(out_dir: str | Path) -> bool:
@@ -521,7 +549,7 @@ def _summary(
     total_wall = sim.wall_before + wall_time
     lost = _lost_particles(model, sim.box)
     n = model.particles.x.size
-    fluid = model.particles.kind == FLUID
+    fluid = (model.particles.kind == FLUID) | (model.particles.kind == RETIRED)
     return {
         "status": status,
         "message": message,

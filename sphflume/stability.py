@@ -18,8 +18,8 @@ from typing import Any
 import numpy as np
 
 from sphflume.case.schema import NoWavemaker
+from sphflume.geometry.lattice import FLUID, RETIRED
 
-FLUID = 0
 WORST_SHOWN = 5  # particles named in a diagnosis
 
 
@@ -247,7 +247,7 @@ def _density(monitor: Monitor, model: Any, t: float) -> None:
 def _left_domain(monitor: Monitor, model: Any, t: float) -> None:
     p = model.particles
     x_min, x_max, z_min, z_max = monitor.scene.box
-    fluid = p.kind == FLUID
+    fluid = (p.kind == FLUID) | (p.kind == RETIRED)  # the retired are parked outside
     outside = fluid & ((p.x < x_min) | (p.x > x_max) | (p.z < z_min) | (p.z > z_max))
     if monitor._too_many(np.count_nonzero(outside), np.count_nonzero(fluid)):
         monitor._worst(

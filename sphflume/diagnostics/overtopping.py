@@ -12,7 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-FLUID = 0
+from sphflume.geometry.lattice import FLUID, RETIRED
+
 WINDOW_CONVENTION = (
     "waves are counted at the toe gauge from the first one that reaches the structure: wave n "
     "starts at the n-th up-crossing of eta through its running mean over one period that is "
@@ -39,8 +40,9 @@ class OvertoppingLine:
     def sample(self, ids, x, kind, m, rho) -> float:
         """Update with the current particles (any order, identified by ``ids``); returns the
         cumulative overtopped volume."""
-        now = (x > self.line_x) & (kind == FLUID)
         before = self.landward[ids]
+        # a retired particle (it left the domain) stays counted on the side it left from
+        now = np.where(kind == RETIRED, before, (x > self.line_x) & (kind == FLUID))
         crossed = now & ~before
         returned = before & ~now
         volume = m / rho

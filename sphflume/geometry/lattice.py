@@ -1,6 +1,7 @@
 """Initial particle layouts: a square fluid lattice below still water, wall particles on the solids.
 
-Kinds: 0 = fluid, 1 = fixed wall, 2 = paddle (moving wall).
+Kinds: 0 = fluid, 1 = fixed wall, 2 = paddle (moving wall); a run adds 3 = retired, a fluid
+particle that left the domain (see :meth:`sphflume.simulation.Model.reorder`).
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ import numpy as np
 
 from sphflume.geometry.profile import FlumeProfile
 
-FLUID, WALL, PADDLE = 0, 1, 2
+FLUID, WALL, PADDLE, RETIRED = 0, 1, 2, 3
 KIND_NAMES = {FLUID: "fluid", WALL: "wall", PADDLE: "paddle"}
 
 

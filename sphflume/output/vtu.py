@@ -62,7 +62,7 @@ __all__ = [
 ]
 
 #: Integer code of each particle kind in the ``kind`` array.
-PARTICLE_KINDS: dict[str, int] = {"fluid": 0, "wall": 1, "paddle": 2}
+PARTICLE_KINDS: dict[str, int] = {"fluid": 0, "wall": 1, "paddle": 2, "retired": 3}
 
 #: Units of the coordinates, the time and the fixed point data arrays ("1": dimensionless).
 UNITS: dict[str, str] = {

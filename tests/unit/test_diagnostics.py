@@ -16,6 +16,7 @@ from sphflume.diagnostics.overtopping import (
     wave_starts,
 )
 from sphflume.diagnostics.probes import PressureProbes, WaveGauges, highest_crossing
+from sphflume.geometry.lattice import RETIRED
 from sphflume.sph.kernels import make_kernel
 
 DX = 0.05
@@ -99,6 +100,17 @@ def test_overtopping_counts_crossings_and_returns() -> None:
     assert total == pytest.approx(volume[0] + volume[2])
     # step 3: particle 3 crosses and returns between two samples: no change
     assert line.sample(ids, x2, kind, m, rho) == pytest.approx(volume[0] + volume[2])
+
+
+def test_a_retired_particle_stays_counted_on_the_side_it_left_from() -> None:
+    ids = np.arange(2)
+    m, rho = np.full(2, 2.5), np.full(2, 1000.0)
+    kind = np.zeros(2, dtype=np.int8)
+    line = OvertoppingLine(1.0, ids, np.zeros(2), kind)
+    assert line.sample(ids, np.array([1.5, 0.5]), kind, m, rho) == pytest.approx(2.5e-3)
+    # both leave the domain and are parked on the other side of the line
+    retired = np.full(2, RETIRED, dtype=np.int8)
+    assert line.sample(ids, np.array([0.2, 3.0]), retired, m, rho) == pytest.approx(2.5e-3)
 
 
 def test_waves_are_counted_by_up_crossings_with_a_crest() -> None:

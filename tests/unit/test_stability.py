@@ -16,6 +16,7 @@ from sphflume.checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
+from sphflume.geometry.lattice import RETIRED
 from sphflume.simulation import FLUID, make_model
 from sphflume.stability import Unstable, make_monitor
 
@@ -94,6 +95,40 @@ def test_a_few_lost_particles_are_tolerated_up_to_the_fraction(tank) -> None:
     monitor.check(model, 1.0)
     model.particles.z[fluid_index(model, 2)] = monitor.scene.box[3] + 1.0
     assert failed_check(model, monitor)[0] == "particles left the domain"
+
+
+def test_fluid_that_left_the_domain_is_retired_parked_and_still_counted_lost(tank) -> None:
+    setup, model, monitor = tank
+    fluid = int(np.count_nonzero(model.particles.kind == FLUID))
+    monitor.settings = setup.case.stability.model_copy(update={"lost_fraction_limit": 1 / fluid})
+    i = fluid_index(model, 4)
+    escaped = model.ids[i]
+    model.particles.z[i] = monitor.scene.box[2] - 50.0  # fallen through the bed
+    model.particles.w[i] = -30.0
+    model.reorder()  # every REORDER_INTERVAL steps
+    j = int(np.flatnonzero(model.ids == escaped)[0])
+    p = model.particles
+    assert p.kind[j] == RETIRED and p.u[j] == 0.0 and p.w[j] == 0.0
+    x_min, x_max, z_min, _ = monitor.scene.box
+    assert x_min <= p.x[j] <= x_max and p.z[j] <= z_min - model.radius  # out of everyone's reach
+    monitor.check(model, 1.0)  # one lost particle is within the limit
+    model.particles.z[fluid_index(model, 0)] = monitor.scene.box[3] + 1.0
+    assert failed_check(model, monitor)[0] == "particles left the domain"
+
+
+def test_a_retired_particle_stays_where_it_was_parked(tank) -> None:
+    _, model, monitor = tank
+    i = fluid_index(model, 2)
+    model.particles.x[i] = monitor.scene.box[1] + 3.0
+    model.reorder()
+    j = int(np.flatnonzero(model.particles.kind == RETIRED)[0])
+    parked = (model.particles.x[j], model.particles.z[j], 0.0, 0.0)
+    builds = model.neighbours.builds
+    for _ in range(3):
+        model.advance(0.0, model.rates_and_timestep(0.0))
+    p = model.particles
+    assert (p.x[j], p.z[j], p.u[j], p.w[j]) == parked
+    assert model.neighbours.builds - builds <= 1
 
 
 def test_energy_growing_in_a_closed_tank(tank) -> None:
