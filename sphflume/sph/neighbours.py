@@ -339,14 +339,22 @@ def build_neighbour_list(
 
 
 @njit(cache=True)
-def _all_within(x: np.ndarray, z: np.ndarray, x0: np.ndarray, z0: np.ndarray, d2: float) -> bool:
-    """Whether every particle is within sqrt(d2) of where it was; False for a NaN position."""
+def _two_largest_moves(x: np.ndarray, z: np.ndarray, x0: np.ndarray, z0: np.ndarray) -> float:
+    """The sum of the two largest distances of particles from where they were (inf for a NaN
+    position): no pair can have closed in by more."""
+    first = second = 0.0  # squared distances, first >= second
     for i in range(x.size):
         dx = x[i] - x0[i]
         dz = z[i] - z0[i]
-        if not dx * dx + dz * dz <= d2:
-            return False
-    return True
+        d2 = dx * dx + dz * dz
+        if not d2 <= first:
+            if d2 != d2:
+                return np.inf
+            second = first
+            first = d2
+        elif d2 > second:
+            second = d2
+    return math.sqrt(first) + math.sqrt(second)
 
 
 _scheduled_build = scheduled(CHUNK_PARTICLES, build_neighbour_list)
@@ -355,10 +363,13 @@ _scheduled_build = scheduled(CHUNK_PARTICLES, build_neighbour_list)
 class VerletList:
     """A CSR neighbour list of radius ``radius + skin``, rebuilt only when it may miss a pair.
 
-    A list built at positions r0 holds every pair with |r0_i - r0_j| < radius + skin. While no
-    particle is farther than skin/2 from its r0, a pair now closer than ``radius`` was closer
-    than radius + skin at the build, so the list still holds it. The list then also holds pairs
-    up to radius + 2 skin apart; whoever sums over it tests r_ij < radius per pair.
+    A list built at positions r0 holds every pair with |r0_i - r0_j| < radius + skin. A pair
+    has closed in since by at most |r_i - r0_i| + |r_j - r0_j|, so while the two largest moves
+    of any particles from their r0 add up to less than the skin, a pair now closer than
+    ``radius`` was closer than radius + skin at the build and the list still holds it. (The
+    usual test, every move below skin/2, is the special case of two equal moves: a few fast
+    splash particles then forced a rebuild every few steps.) The list then also holds pairs up
+    to radius + 2 skin apart; whoever sums over it tests r_ij < radius per pair.
 
     The list is of particle numbers: whoever permutes the particle arrays must call
     :meth:`invalidate`.
@@ -373,8 +384,8 @@ class VerletList:
         Extra search radius [m], >= 0; 0 rebuilds at every call.
     """
 
-    # the test is on the squared displacement against (skin/2)^2 shrunk by this factor, so that
-    # rounding in the distances cannot let a pair at the edge of the radius slip past it
+    # the two largest moves are tested against the skin shrunk by this factor, so that rounding
+    # in the distances cannot let a pair at the edge of the radius slip past it
     _ROUNDING_MARGIN = 1.0 - 1e-9
 
     def __init__(self, grid: CellGrid, radius: float, skin: float):
@@ -387,7 +398,7 @@ class VerletList:
         self.radius = radius
         self.skin = skin
         self.builds = 0
-        self._half_skin2 = (0.5 * skin) ** 2 * self._ROUNDING_MARGIN
+        self._safe_moves = skin * self._ROUNDING_MARGIN
         self._x0: np.ndarray | None = None
         self._z0: np.ndarray | None = None
         self._start = np.zeros(1, dtype=np.int64)
@@ -402,7 +413,7 @@ class VerletList:
         if (
             self._x0 is None
             or self._x0.size != x.size
-            or not _all_within(x, z, self._x0, self._z0, self._half_skin2)
+            or not _two_largest_moves(x, z, self._x0, self._z0) < self._safe_moves
         ):
             self._start, self._index = _scheduled_build(self.grid, x, z, self.radius + self.skin)
             self._x0, self._z0 = x.copy(), z.copy()

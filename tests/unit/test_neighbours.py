@@ -275,7 +275,7 @@ def test_identical_results_with_one_and_two_threads(tmp_path: Path) -> None:
     np.testing.assert_array_equal(index, data["index_1"])
 
 
-def test_verlet_list_is_rebuilt_only_when_a_particle_moved_half_the_skin() -> None:
+def test_verlet_list_is_rebuilt_only_when_two_moves_add_up_to_the_skin() -> None:
     from sphflume.sph.neighbours import VerletList
 
     rng = np.random.default_rng(5)
@@ -286,15 +286,18 @@ def test_verlet_list_is_rebuilt_only_when_a_particle_moved_half_the_skin() -> No
     verlet.update(x, z)
     assert verlet.builds == 1
     moved = x.copy()
-    moved[7] += 0.45 * skin  # less than half the skin: the list still holds every pair < radius
-    start, index = verlet.update(moved, z)
+    moved[7] += 0.9 * skin  # one particle, most of the skin: no pair can have closed in by more
+    moved[11] -= 0.05 * skin
+    moved_z = z.copy()
+    moved_z[20] += 0.05 * skin
+    start, index = verlet.update(moved, moved_z)
     assert verlet.builds == 1
-    exact = naive.brute_force_neighbours(moved, z, radius)
+    exact = naive.brute_force_neighbours(moved, moved_z, radius)
     for i in range(x.size):
         listed = set(index[start[i] : start[i + 1]].tolist())
         assert exact[i] <= listed
-    moved[7] += 0.1 * skin  # now more than half the skin
-    verlet.update(moved, z)
+    moved_z[20] += 0.06 * skin  # the two largest moves now add up to more than the skin
+    verlet.update(moved, moved_z)
     assert verlet.builds == 2
     verlet.invalidate()
     verlet.update(moved, z)
