@@ -94,6 +94,14 @@ VARIANTS: dict[str, tuple[str, str, tuple[str, ...]]] = {
     ),
     "symplectic": ("sweep", "symplectic integrator", ('numerics.integrator="symplectic"',)),
     "leapfrog": ("sweep", "leapfrog integrator", ('numerics.integrator="leapfrog"',)),
+    # the same two again at a later commit whose pair sums add in another order: how far
+    # round-off alone, grown by the flow, moves the results
+    "defaults_rerun": ("rerun", "sphflume defaults, rerun at a later commit", ()),
+    "leapfrog_rerun": (
+        "rerun",
+        "leapfrog integrator, rerun at a later commit",
+        ('numerics.integrator="leapfrog"',),
+    ),
     "dsph_b": ("dsph", "DualSPHysics B's settings (alpha 0.01, delta-SPH 0.1, symplectic)", DSPH_B),
     "dsph_a": (
         "dsph",

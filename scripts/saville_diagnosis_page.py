@@ -319,8 +319,40 @@ def _row(values: list[Any], spec: str = ".2f") -> str:
     return " ".join(_f(v, spec) for v in values)
 
 
+def _variant(record: dict[str, Any]) -> str:
+    return record["folder"].rsplit("_dx", 1)[0]
+
+
+def rerun_table(records: list[dict[str, Any]]) -> list[str]:
+    """Each rerun beside the run it repeats: what round-off alone does to the results."""
+    lines = [
+        "| run | commit | Q* (waves 2-6) | Q* rerun | change | Q* over 14.75-33.83 s, "
+        "first / rerun | mean H at the toe, periods 2-6 (m), first / rerun | wall time (s), "
+        "first / rerun |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    first = {(_variant(r), r["dx_m"]): r for r in records}
+    for rerun in records:
+        original = first.get((_variant(rerun).removesuffix("_rerun"), rerun["dx_m"]))
+        if not _variant(rerun).endswith("_rerun") or original is None:
+            continue
+        toe = [
+            float(np.mean([h for h in r["h_toe"][1:6] if h is not None and math.isfinite(h)]))
+            for r in (original, rerun)
+        ]
+        lines.append(
+            f"| {_label(original)} | {original['commit']} / {rerun['commit']} "
+            f"| {_f(original['q_star'], '.4f')} | {_f(rerun['q_star'], '.4f')} "
+            f"| {rerun['q_star'] / original['q_star'] - 1.0:+.1%} "
+            f"| {_f(original['q_star_fixed'], '.4f')} / {_f(rerun['q_star_fixed'], '.4f')} "
+            f"| {toe[0]:.2f} / {toe[1]:.2f} "
+            f"| {original['wall_time_s']:.0f} / {rerun['wall_time_s']:.0f} |"
+        )
+    return lines
+
+
 def _label(record: dict[str, Any]) -> str:
-    name = record["folder"].rsplit("_dx", 1)[0]
+    name = _variant(record)
     text = VARIANTS[name][1] if name in VARIANTS else name
     return f"sphflume: {text}, dx {record['dx_m']:g}"
 
@@ -368,7 +400,7 @@ def sweep_table(records: list[dict[str, Any]]) -> list[str]:
         f"| overtopped volume at t = {COMMON_TIME:g} s (m^2/m) | wall time (s) | status |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    bases = {r["dx_m"]: r for r in records if r["folder"].startswith("defaults_")}
+    bases = {r["dx_m"]: r for r in records if _variant(r) == "defaults"}
     for r in records:
         change = "-"
         base = bases.get(r["dx_m"])
@@ -476,14 +508,19 @@ def page_text(records: list[dict[str, Any]]) -> str:
         "`cases/saville/diagnosis/` (one per run of `scripts/saville_diagnosis.py`, with its "
         f"commit, dx and wall time); page written at commit {info['commit']} on {info['cpu']}. "
         "Every sphflume run: configuration 1 (ds 0.75 m, Rc 0.5 m unless said), 40 s, one "
-        "thread (two or three runs at a time on the 2 cores: wall times carry that load), gauges "
+        "thread unless the run table says (two or three runs at a time on the 2 cores: wall "
+        "times carry that load), gauges "
         "every 2 m and every 0.5 m from x = 14 m (DualSPHysics B's settings at Rc 0.5, 0.6 and "
         "0.7 m: every 2 m only), snapshots every 0.1 s. "
         "DualSPHysics rows: issue 13 (DualSPHysics 5.4 CPU, dp = 0.1 m, run by the issue's "
         "author). Wave heights: max - min of eta in the windows [kT, (k+1)T). The commits of "
         "the runs all have the solver arithmetic of 877cf1d (later ones changed the thread "
         "handling and swap, rather than copy, the SPS arrays) except where the table says; a "
-        "run resumed under a later commit is listed with that one.",
+        "run resumed under a later commit is listed with that one. From 87d65a1 on (the "
+        "`rerun` rows, and any run of that commit or later) the rates pass adds each "
+        "particle's pair terms in another order (in SIMD lanes) and the neighbour list is "
+        "rebuilt on another (equally exact) test: the physics is the same, so a rerun row's "
+        "difference from the row it repeats is round-off, grown by the flow.",
         "",
         "## Conclusion",
         "",
@@ -517,6 +554,13 @@ def page_text(records: list[dict[str, Any]]) -> str:
         "Freeboard, with DualSPHysics B's settings:",
         "",
         *sweep_table(groups.get("freeboard", [])),
+        "",
+        "Round-off: two rows repeated at a later commit whose rates pass adds the same pair "
+        "terms in another order (the physics and the settings are the same). The change is "
+        "what round-off alone, grown by the breaking flow, does to Q* at dx 0.1: the scale "
+        "against which a difference of a few per cent between settings must be read.",
+        "",
+        *rerun_table(records),
         "",
         "## 3. The boundary: fluid-wall gap (m)",
         "",
