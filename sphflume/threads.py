@@ -142,7 +142,7 @@ class ThreadGovernor:
     order), so switching changes only the speed.
     """
 
-    def __init__(self, most: int, probe: int = 15, interval: int = 2000):
+    def __init__(self, most: int, probe: int = 7, interval: int = 2000):
         self.candidates = []
         count = most
         while count >= 1:
