@@ -555,10 +555,12 @@ def page_text(records: list[dict[str, Any]]) -> str:
         "",
         *sweep_table(groups.get("freeboard", [])),
         "",
-        "Round-off: two rows repeated at a later commit whose rates pass adds the same pair "
-        "terms in another order (the physics and the settings are the same). The change is "
-        "what round-off alone, grown by the breaking flow, does to Q* at dx 0.1: the scale "
-        "against which a difference of a few per cent between settings must be read.",
+        "Round-off: runs repeated at a later commit whose rates pass adds the same pair "
+        "terms in another order (the physics and the settings are the same; the dx 0.05 rerun "
+        "is the shipped case's outputs, gauges offshore and at the toe with snapshots every "
+        "0.5 s, on 2 threads, so its time steps also land on other output times). The change "
+        "is what round-off alone, grown by the breaking flow, does to Q*: the scale against "
+        "which a difference of a few per cent between settings must be read.",
         "",
         *rerun_table(records),
         "",
