@@ -323,6 +323,12 @@ def _variant(record: dict[str, Any]) -> str:
     return record["folder"].rsplit("_dx", 1)[0]
 
 
+def _mean_toe_height(record: dict[str, Any]) -> float | None:
+    """Mean wave height at the toe over periods 2-6 (m)."""
+    toe = [h for h in record["h_toe"][1:6] if h is not None and math.isfinite(h)]
+    return float(np.mean(toe)) if toe else None
+
+
 def rerun_table(records: list[dict[str, Any]]) -> list[str]:
     """Each rerun beside the run it repeats: what round-off alone does to the results."""
     lines = [
@@ -336,16 +342,13 @@ def rerun_table(records: list[dict[str, Any]]) -> list[str]:
         original = first.get((_variant(rerun).removesuffix("_rerun"), rerun["dx_m"]))
         if not _variant(rerun).endswith("_rerun") or original is None:
             continue
-        toe = [
-            float(np.mean([h for h in r["h_toe"][1:6] if h is not None and math.isfinite(h)]))
-            for r in (original, rerun)
-        ]
+        toe = [_f(_mean_toe_height(r), ".2f") for r in (original, rerun)]
         lines.append(
             f"| {_label(original)} | {original['commit']} / {rerun['commit']} "
             f"| {_f(original['q_star'], '.4f')} | {_f(rerun['q_star'], '.4f')} "
             f"| {rerun['q_star'] / original['q_star'] - 1.0:+.1%} "
             f"| {_f(original['q_star_fixed'], '.4f')} / {_f(rerun['q_star_fixed'], '.4f')} "
-            f"| {toe[0]:.2f} / {toe[1]:.2f} "
+            f"| {toe[0]} / {toe[1]} "
             f"| {original['wall_time_s']:.0f} / {rerun['wall_time_s']:.0f} |"
         )
     return lines
@@ -406,12 +409,11 @@ def sweep_table(records: list[dict[str, Any]]) -> list[str]:
         base = bases.get(r["dx_m"])
         if base is not None and r["q_star"] is not None and base["q_star"]:
             change = f"{r['q_star'] / base['q_star'] - 1.0:+.0%}"
-        toe = [h for h in r["h_toe"][1:6] if h is not None and math.isfinite(h)]
         runup = [v for v in r["runup"][1:6] if v is not None]
         lines.append(
             f"| {_label(r)} | {_f(r['q_star'], '.4f')} | {change} | "
             f"{_f(r['q_star_fixed'], '.4f')} | "
-            f"{_f(float(np.mean(toe)) if toe else None, '.2f')} | "
+            f"{_f(_mean_toe_height(r), '.2f')} | "
             f"{_f(float(np.mean(runup)) if runup else None, '.2f')} | "
             f"{_f(r.get('volume_common'), '.2f')} | {r['wall_time_s']:.0f} | {_status(r)} |"
         )
