@@ -23,6 +23,7 @@ from sphflume.output.vtu import PARTICLE_KINDS, read_pvd
 __all__ = ["ReportError", "write_report"]
 
 FLUID = PARTICLE_KINDS["fluid"]
+RETIRED = PARTICLE_KINDS["retired"]  # fluid that left the domain, parked below it
 DPI = 120
 
 
@@ -276,7 +277,7 @@ def _plot_snapshots(
     mappable = None
     for ax, (time, snapshot), keep in zip(axes, shown, inside, strict=True):
         fluid = keep & (snapshot["kind"] == FLUID)
-        solid = keep & (snapshot["kind"] != FLUID)
+        solid = keep & (snapshot["kind"] != FLUID) & (snapshot["kind"] != RETIRED)
         size = float(np.clip(3000.0 / max(np.count_nonzero(keep), 1), 0.3, 12.0))
         ax.scatter(snapshot["x"][solid], snapshot["z"][solid], s=size, c="0.45", lw=0)
         mappable = ax.scatter(

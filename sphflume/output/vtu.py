@@ -32,7 +32,8 @@ write) with a ``<FieldData>`` block that VTK's ``vtkXMLUnstructuredGridReader`` 
 
 String field data (a ``units`` table) would be the more visible record, but meshio's own reader
 rejects String arrays, and users read these files with meshio as well as with ParaView.
-``kind`` codes: 0 = fluid, 1 = wall, 2 = paddle.
+``kind`` codes: 0 = fluid, 1 = wall, 2 = paddle, 3 = retired (fluid that left the domain,
+parked at rest below it).
 """
 
 from __future__ import annotations
