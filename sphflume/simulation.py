@@ -145,30 +145,26 @@ class Model:
         self._retire_lost()
         self.select(cell_order(self.grid, self.particles.x, self.particles.z))
 
-    def _retire_lost(self) -> int:
+    def _retire_lost(self) -> None:
         """Make every fluid particle outside the domain box ``RETIRED``: parked at rest below
-        the box, beyond the reach of anything inside it, and no longer integrated. Returns how
-        many were retired now.
+        the box, beyond the reach of anything inside it, and no longer integrated.
 
         A particle that leaks through a wall would otherwise fall for ever, ever faster: the
         neighbour list, rebuilt whenever some particle has moved half its skin, was then rebuilt
-        at every step (a dx = 0.05 m Saville run went 1.8 times slower for one such particle).
+        at every step (half of each step of a dx = 0.05 m Saville run that had lost one,
+        docs/benchmarks/profile_2026-12-16_46bac0f.md).
         The overtopping line keeps counting a retired particle where it was when it left; the
         summary counts it as lost, as before.
         """
         p = self.particles
-        x_min, x_max, z_min, z_max = self.box
-        outside = (p.kind == FLUID) & ~(
-            (p.x >= x_min) & (p.x <= x_max) & (p.z >= z_min) & (p.z <= z_max)
-        )
-        lost = np.flatnonzero(outside)
+        x_min, x_max, z_min, _ = self.box
+        lost = np.flatnonzero((p.kind == FLUID) & _outside(p, self.box))
         if lost.size:
             p.kind[lost] = RETIRED
             p.x[lost] = np.clip(np.nan_to_num(p.x[lost]), x_min, x_max)
             p.z[lost] = z_min - 2.0 * self.radius
             p.u[lost] = 0.0
             p.w[lost] = 0.0
-        return int(lost.size)
 
     def select(self, order: np.ndarray) -> None:
         """Keep the particles ``order`` lists, in that order (every per-particle array)."""
@@ -307,13 +303,16 @@ def warm_up(setup: Setup) -> float:
     return time.perf_counter() - started
 
 
+def _outside(p: Particles, box: tuple[float, float, float, float]) -> np.ndarray:
+    """Which particles are outside the box (x_min, x_max, z_min, z_max); NaN counts as out."""
+    x_min, x_max, z_min, z_max = box
+    return ~((p.x >= x_min) & (p.x <= x_max) & (p.z >= z_min) & (p.z <= z_max))
+
+
 def _lost_particles(model: Model, box: tuple[float, float, float, float]) -> np.ndarray:
     """Ids of the fluid outside the domain: retired, or gone since the last re-sort."""
     p = model.particles
-    x_min, x_max, z_min, z_max = box
-    outside = ~(np.isfinite(p.x) & np.isfinite(p.z))
-    outside |= (p.x < x_min) | (p.x > x_max) | (p.z < z_min) | (p.z > z_max)
-    return model.ids[((p.kind == FLUID) & outside) | (p.kind == RETIRED)]
+    return model.ids[((p.kind == FLUID) & _outside(p, box)) | (p.kind == RETIRED)]
 
 
 def holds_run(out_dir: str | Path) -> bool:

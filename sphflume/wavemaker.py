@@ -320,8 +320,7 @@ def ramp(t: ArrayLike, ramp_time: float) -> NDArray[np.float64] | float:
         Ramp factor in [0, 1], a float for scalar ``t``.
     """
     ramp_time = _require_non_negative("ramp_time", ramp_time)
-    s = _ramp_fraction(t, ramp_time)
-    value = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
+    value = _smoothstep(_ramp_fraction(t, ramp_time))
     return float(value) if value.ndim == 0 else value
 
 
@@ -341,11 +340,20 @@ def ramp_rate(t: ArrayLike, ramp_time: float) -> NDArray[np.float64] | float:
         :math:`dr/dt` [1/s], zero outside ``(0, ramp_time)``, a float for scalar ``t``.
     """
     ramp_time = _require_non_negative("ramp_time", ramp_time)
-    s = _ramp_fraction(t, ramp_time)
-    # a step has no resolved rate; the guard also avoids 0/0
-    scale = 0.0 if ramp_time == 0.0 else 30.0 / ramp_time
-    rate = scale * s**2 * (1.0 - s) ** 2
+    rate = _smoothstep_rate(_ramp_fraction(t, ramp_time), ramp_time)
     return float(rate) if rate.ndim == 0 else rate
+
+
+def _smoothstep(s):
+    """r(s) = 10 s^3 - 15 s^4 + 6 s^5 of a float or an array (the ramp's one formula)."""
+    return s**3 * (10.0 + s * (-15.0 + 6.0 * s))
+
+
+def _smoothstep_rate(s, ramp_time: float):
+    """dr/dt = 30 s^2 (1 - s)^2 / T_r; zero for T_r = 0 (a step has no resolved rate, and the
+    guard avoids 0/0)."""
+    scale = 0.0 if ramp_time == 0.0 else 30.0 / ramp_time
+    return scale * s**2 * (1.0 - s) ** 2
 
 
 # --------------------------------------------------------------------------------------------
@@ -383,9 +391,7 @@ def _scalar_ramp(t: float, ramp_time: float) -> tuple[float, float]:
     if ramp_time == 0.0:
         return (1.0 if t >= 0.0 else 0.0), 0.0
     s = min(max(t / ramp_time, 0.0), 1.0)
-    value = s**3 * (10.0 + s * (-15.0 + 6.0 * s))
-    rate = 30.0 / ramp_time * s**2 * (1.0 - s) ** 2
-    return value, rate
+    return _smoothstep(s), _smoothstep_rate(s, ramp_time)
 
 
 def _ramped_sine(t: float, omega: float, phase: float, ramp_time: float) -> tuple[float, float]:
