@@ -5,9 +5,10 @@ one file that defines the function. sphflume's pair loops are assembled from ter
 other files (kernels, viscosity, walls, density) with compile options set in yet another
 (:mod:`sphflume.sph.terms`), so a change to those left the cached loop as it was: after an
 update the loops ran the old terms, and here ran 1.7 times slower with the vectorisation that
-the new options allow missing. Keying the whole cache by a hash of every source file of the
-package (and numba's and Python's versions) makes any change recompile everything once, and a
-second run of the same sources load it all from the cache as before.
+the new options allow missing (docs/benchmarks/experiments_2026-12-16.md). Keying the whole
+cache by a hash of every source file of the package (and numba's and Python's versions) makes
+any change recompile everything once, and a second run of the same sources load it all from
+the cache as before.
 """
 
 from __future__ import annotations
