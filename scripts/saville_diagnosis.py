@@ -4,9 +4,9 @@ Every variant is configuration 1 (cases/saville/config1.toml) with a few setting
 ``VARIANTS`` table), run with gauges every 2 m from the paddle to the toe, on the crest, and
 every 0.5 m over the surf zone, and snapshots every 0.1 s (for the run-up and the wall gap).
 Run folders go to ``runs/saville_diagnosis/<variant>``; a completed one, or one whose record is
-kept in ``cases/saville/diagnosis``, is skipped, so the command continues where it stopped
-(on a fresh checkout too). ``--jobs`` runs that many at once, with ``--threads``
-threads each (default 1).
+kept in ``cases/saville/diagnosis``, is skipped (``--rerun`` runs it again), so the command
+continues where it stopped (on a fresh checkout too). ``--jobs`` runs that many at once, with
+``--threads`` threads each (default 1).
 
     python scripts/saville_diagnosis.py --list
     python scripts/saville_diagnosis.py --variants defaults dsph_b --jobs 2
@@ -174,9 +174,11 @@ def claimed(out: Path) -> bool:
     return True
 
 
-def run_variant(name: str, dx: float, duration: float | None, threads: int = 1) -> str:
+def run_variant(
+    name: str, dx: float, duration: float | None, threads: int = 1, rerun: bool = False
+) -> str:
     out = folder(name, dx)
-    if completed(out) or kept(out):
+    if completed(out) or (kept(out) and not rerun):
         return f"{out.name}: done earlier"
     if claimed(out):
         return f"{out.name}: running elsewhere"
@@ -213,6 +215,11 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--threads", type=int, default=1, help="threads per run")
     parser.add_argument("--order", nargs="+", help="run these first (then the rest)")
+    parser.add_argument(
+        "--rerun",
+        action="store_true",
+        help="run variants whose record is kept too (the page script then replaces the record)",
+    )
     parser.add_argument("--list", action="store_true")
     args = parser.parse_args()
     if args.list:
@@ -229,7 +236,9 @@ def main() -> None:
     if not names:
         parser.error("give --variants or --group")
     with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        for line in pool.map(lambda n: run_variant(n, args.dx, args.duration, args.threads), names):
+        for line in pool.map(
+            lambda n: run_variant(n, args.dx, args.duration, args.threads, args.rerun), names
+        ):
             print(line, flush=True)
 
 
