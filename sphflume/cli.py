@@ -15,6 +15,7 @@ from rich.markup import escape
 from rich.table import Table
 
 from sphflume.case.io import CaseError, read_case
+from sphflume.output.paths import file_problem, folder_problem
 from sphflume.templates import TEMPLATES
 from sphflume.threads import usable_cores
 
@@ -98,9 +99,10 @@ def init(
             highlight=False,
         )
         raise typer.Exit(EXIT_INVALID_CASE)
-    if path.exists() and not force:
+    if path.exists() and not force and not path.is_dir():
         err.print(f"error: {path} exists (use --force to overwrite)", markup=False)
         raise typer.Exit(EXIT_INVALID_CASE)
+    _check_path(file_problem(path))
     path.write_text(tomli_w.dumps(TEMPLATES[template]), encoding="utf-8")
     out.print(
         f"wrote {path} (template {template}); check it with: sphflume validate {path}",
@@ -142,6 +144,7 @@ def run(
     from sphflume.simulation import holds_run, run_setup
 
     setup = _load_setup(case_path, overrides)
+    _check_path(folder_problem(out_dir), "--out")
     if resume and overwrite:
         _fail_usage("--resume and --overwrite exclude each other")
     if resume and not (out_dir / CHECKPOINT).exists():
@@ -163,6 +166,12 @@ def run(
 def _fail_usage(message: str) -> None:
     err.print(f"error: {message}", markup=False, highlight=False, soft_wrap=True)
     raise typer.Exit(EXIT_INVALID_CASE)
+
+
+def _check_path(problem: str | None, option: str | None = None) -> None:
+    """Refuse a path the command could not write (exit 2), before anything is written."""
+    if problem is not None:
+        _fail_usage(f"{option}: {problem}" if option else problem)
 
 
 EXIT_CASES_FAILED = 1
@@ -219,6 +228,7 @@ def batch(
     from sphflume import batch as batching
     from sphflume.output.progress_log import progress_log
 
+    _check_path(folder_problem(out_dir), "--out")
     try:
         planned = batching.plan(
             case_paths,
@@ -348,6 +358,10 @@ def report(
     """Plot a finished or running case: gauges, overtopping, particle snapshots (PNG files)."""
     from sphflume.report import ReportError, write_report
 
+    if plots_dir is not None:
+        _check_path(folder_problem(plots_dir), "--out")
+    elif run_dir.is_dir():
+        _check_path(folder_problem(run_dir / "report"))
     if color not in ("pressure", "speed"):
         err.print(f"error: --color {color!r}: allowed are pressure, speed", markup=False)
         raise typer.Exit(EXIT_INVALID_CASE)
@@ -391,6 +405,11 @@ def reanalyse(
 
     failed = False
     for run_dir in run_dirs:
+        problem = folder_problem(run_dir, create=False)
+        if problem is not None:
+            err.print(f"error: {problem}", markup=False, highlight=False, soft_wrap=True)
+            failed = True
+            continue
         try:
             result = reanalysis.reanalyse(run_dir)
         except reanalysis.ReanalysisError as error:
