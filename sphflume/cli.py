@@ -16,6 +16,7 @@ from rich.table import Table
 
 from sphflume.case.io import CaseError, read_case
 from sphflume.output.paths import file_problem, folder_problem
+from sphflume.output.streams import SturdyStream
 from sphflume.templates import TEMPLATES
 from sphflume.threads import usable_cores
 
@@ -25,8 +26,9 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
     help="sphflume: a numerical wave flume (2D weakly-compressible SPH).",
 )
-out = Console()
-err = Console(stderr=True)
+# a closed pipe or a hung-up terminal stops the printing, not the run
+out = Console(file=SturdyStream("stdout"))
+err = Console(file=SturdyStream("stderr"), stderr=True)
 
 EXIT_INVALID_CASE = 2
 
@@ -138,7 +140,9 @@ def run(
     """Run a case and write snapshots, series and summary.json into the output folder.
 
     Exit codes: 0 completed, 2 invalid case or options, 3 unstable (summary.json has the
-    diagnosis), 128 + signal number when stopped by SIGINT/SIGTERM (a checkpoint is written).
+    diagnosis), 128 + signal number when stopped by SIGINT/SIGTERM/SIGHUP (a checkpoint is
+    written; under nohup SIGHUP is ignored). A closed stdout (`| head`) stops the printing,
+    not the run.
     """
     from sphflume.checkpoint import CHECKPOINT, ResumeError
     from sphflume.simulation import holds_run, run_setup

@@ -321,11 +321,19 @@ def holds_run(out_dir: str | Path) -> bool:
     return any((folder / name).exists() for name in ("summary.json", "particles.pvd", CHECKPOINT))
 
 
-class StopRequest:
-    """SIGINT/SIGTERM handling for the run: the first signal asks the loop to stop at the next
-    checkpointable step (at most REORDER_INTERVAL steps later), a second one stops at once."""
+_SIGHUP = getattr(signal, "SIGHUP", None)
 
-    SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+class StopRequest:
+    """SIGINT/SIGTERM/SIGHUP handling for the run: the first signal asks the loop to stop at the
+    next checkpointable step (at most REORDER_INTERVAL steps later), a second one stops at once.
+
+    SIGHUP (the terminal or ssh session went away) stops a run as SIGTERM does, unless the run
+    was started to ignore it (``nohup``): then it stays ignored and the run goes on."""
+
+    SIGNALS = tuple(
+        getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name)
+    )
 
     def __init__(self) -> None:
         self.signum: int | None = None
@@ -335,6 +343,8 @@ class StopRequest:
         # handlers can only be installed from the main thread (not in a Dask worker thread)
         if threading.current_thread() is threading.main_thread():
             for signum in self.SIGNALS:
+                if signum == _SIGHUP and signal.getsignal(signum) is signal.SIG_IGN:
+                    continue  # nohup: the user asked for the run to outlive the terminal
                 self._previous[signum] = signal.signal(signum, self._handle)
         return self
 
@@ -533,6 +543,7 @@ def run_setup(
     data = _summary(sim, status, message, wall_time, compile_time)
     data["threads"] = threads
     data["threads_used_last"] = governor.threads
+    data["console_output_lost"] = getattr(console.file, "lost", None) if console else None
     data["stability"]["diagnosis"] = diagnosis
     write_json(out_dir / "summary.json", data)
     if console is not None:

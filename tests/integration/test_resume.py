@@ -90,7 +90,7 @@ def uninterrupted(tmp_path_factory, probes_case) -> Path:
     return out
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGHUP])
 def test_signalled_run_checkpoints_and_resumes_bit_identically(
     tmp_path, probes_case, uninterrupted, signum
 ) -> None:
@@ -117,6 +117,45 @@ LEAPFROG_SPS = (
     "--set",
     'numerics.density_treatment={kind="shepard",interval=7}',
 )
+
+
+def test_a_run_under_nohup_outlives_its_hang_up(tmp_path, probes_case, uninterrupted) -> None:
+    """SIGHUP ignored at the start (what nohup does) stays ignored: the run completes."""
+    out = tmp_path / "run"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    process = subprocess.Popen(
+        command(probes_case, out),
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        preexec_fn=lambda: signal.signal(signal.SIGHUP, signal.SIG_IGN),
+    )
+    deadline = time.monotonic() + 300
+    while not has_checkpoint(out) and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    process.send_signal(signal.SIGHUP)
+    assert process.wait(timeout=300) == 0
+    assert json.loads((out / "summary.json").read_text())["status"] == "completed"
+    assert_same_run(uninterrupted, out)
+
+
+def test_a_closed_stdout_stops_the_printing_not_the_run(tmp_path, probes_case, uninterrupted):
+    """`sphflume run ... | head -n 2`: the reader goes away after two lines."""
+    out = tmp_path / "run"
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    process = subprocess.Popen(
+        command(probes_case, out), env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
+    for _ in range(2):
+        assert process.stdout.readline()
+    process.stdout.close()
+    assert process.wait(timeout=300) == 0, process.stderr.read().decode()
+    assert b"Traceback" not in process.stderr.read()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "completed"
+    assert "stdout closed" in summary["console_output_lost"]
+    assert_same_run(uninterrupted, out)
+    assert json.loads((uninterrupted / "summary.json").read_text())["console_output_lost"] is None
 
 
 def test_leapfrog_with_lagged_sps_resumes_bit_identically(tmp_path, probes_case) -> None:
