@@ -95,6 +95,19 @@ def read_checkpoint(path: str | Path) -> Checkpoint:
         raise ResumeError(f"{path} is not a readable sphflume checkpoint ({error})") from None
 
 
+def read_checkpoint_case(path: str | Path) -> dict[str, Any]:
+    """The case a checkpoint was written with (as nested dicts), without reading its particles;
+    raises ResumeError when the file is missing or not a checkpoint."""
+    path = Path(path)
+    if not path.exists():
+        raise ResumeError(f"{path} does not exist: no checkpoint to resume from")
+    try:
+        with h5py.File(path, "r") as f:
+            return json.loads(f.attrs["case_json"])
+    except (OSError, KeyError, ValueError) as error:
+        raise ResumeError(f"{path} is not a readable sphflume checkpoint ({error})") from None
+
+
 def changed_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]:
     """Dotted keys whose values differ between two case dicts."""
     saved_flat, given_flat = _flatten(saved), _flatten(given)

@@ -14,7 +14,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from sphflume.case.io import CaseError, read_case
+from sphflume.case.io import CaseError, case_from_data, read_case
 from sphflume.output.paths import file_problem, folder_problem
 from sphflume.output.streams import SturdyStream
 from sphflume.templates import TEMPLATES
@@ -49,6 +49,21 @@ def _load_setup(case_path: Path, overrides: list[str] | None):
     try:
         case = read_case(case_path, overrides or [])
         return build_setup(case, str(case_path))
+    except CaseError as error:
+        _fail_invalid(error)
+
+
+def _load_checkpoint_setup(checkpoint: Path, overrides: list[str] | None):
+    """The setup of the case a checkpoint holds, with ``--set`` overrides applied."""
+    from sphflume.build import build_setup
+    from sphflume.checkpoint import ResumeError, read_checkpoint_case
+
+    try:
+        data = read_checkpoint_case(checkpoint)
+    except ResumeError as error:
+        _fail_usage(f"cannot resume: {error}")
+    try:
+        return build_setup(case_from_data(data, str(checkpoint), overrides or []), str(checkpoint))
     except CaseError as error:
         _fail_invalid(error)
 
@@ -115,8 +130,14 @@ def init(
 
 @app.command()
 def run(
-    case_path: Annotated[Path, typer.Argument(metavar="CASE", help="TOML case file.")],
-    out_dir: Annotated[Path, typer.Option("--out", help="Output folder.")],
+    case_path: Annotated[
+        Path | None,
+        typer.Argument(
+            metavar="CASE",
+            help="TOML case file (with --resume it may be left out: the checkpoint's own case).",
+        ),
+    ] = None,
+    out_dir: Annotated[Path, typer.Option("--out", help="Output folder.")] = ...,
     overrides: SetOption = None,
     threads: Annotated[
         int | None,
@@ -132,8 +153,9 @@ def run(
     resume: Annotated[
         bool,
         typer.Option(
-            help="Continue the run in the folder from its last checkpoint (the case may change "
-            "run.duration, output.*, stability.* and numerics.cfl)."
+            help="Continue the run in the folder from its last checkpoint, with the "
+            "checkpoint's case or the CASE given (either may change run.*, output.*, "
+            "stability.* and numerics.cfl, e.g. --set run.duration=60)."
         ),
     ] = False,
 ) -> None:
@@ -147,12 +169,17 @@ def run(
     from sphflume.checkpoint import CHECKPOINT, ResumeError
     from sphflume.simulation import holds_run, run_setup
 
-    setup = _load_setup(case_path, overrides)
-    _check_path(folder_problem(out_dir), "--out")
     if resume and overwrite:
         _fail_usage("--resume and --overwrite exclude each other")
     if resume and not (out_dir / CHECKPOINT).exists():
         _fail_usage(f"{out_dir} holds no {CHECKPOINT} to resume from")
+    if case_path is not None:
+        setup = _load_setup(case_path, overrides)
+    elif resume:
+        setup = _load_checkpoint_setup(out_dir / CHECKPOINT, overrides)
+    else:
+        _fail_usage("give a CASE file (or --resume --out DIR to continue the run there)")
+    _check_path(folder_problem(out_dir), "--out")
     if holds_run(out_dir) and not (overwrite or resume):
         _fail_usage(
             f"{out_dir} already holds a run; choose another --out, add --resume to continue it "

@@ -65,6 +65,14 @@ def read_case(path: str | Path, overrides: Iterable[str] = ()) -> Case:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseError(source, [Problem("", _MISSING, f"malformed TOML: {error}")]) from None
+    return case_from_data(data, source, overrides)
+
+
+def case_from_data(
+    data: dict[str, Any], source: str = "<case>", overrides: Iterable[str] = ()
+) -> Case:
+    """Validate a case given as nested dicts (a file read, a checkpoint's case), with
+    ``KEY=VALUE`` overrides applied first; ``data`` is changed by them."""
     for override in overrides:
         key, value = parse_override(source, override)
         set_dotted(source, data, key, value)

@@ -207,6 +207,30 @@ def test_resume_extends_a_finished_run(tmp_path, probes_case, uninterrupted) -> 
     assert np.allclose(np.diff(times), 0.005)  # no gap, no duplicate at the resume time
 
 
+def test_resume_without_a_case_file_continues_the_checkpoints_case(tmp_path, probes_case):
+    """`sphflume run --resume --out DIR`: the case comes from the checkpoint, a --set is
+    checked against it as a case file would be, and the run continues exactly as a resume
+    given the case file does."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    with_file, bare_out = tmp_path / "with_file", tmp_path / "bare"
+    for out in (with_file, bare_out):
+        assert run_cli(probes_case, out, "--set", "run.duration=0.05").returncode == 0
+    bare = [sys.executable, "-m", "sphflume", "run", "--resume", "--out", str(bare_out)]
+    refused = subprocess.run(
+        [*bare, "--set", "numerics.cfl=0.1", "--set", "numerics.kernel=quadratic"],
+        env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert refused.returncode == 2 and "numerics.kernel" in refused.stderr
+    assert "Traceback" not in refused.stderr
+    longer = ("--set", "run.duration=0.1")
+    result = subprocess.run([*bare, *longer], env=env, capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stderr
+    assert run_cli(probes_case, with_file, "--resume", *longer).returncode == 0
+    summary = json.loads((bare_out / "summary.json").read_text())
+    assert summary["resume"]["resumes"] == 1 and summary["simulated_time_s"] == pytest.approx(0.1)
+    assert_same_run(with_file, bare_out)
+
+
 def test_resume_refuses_a_changed_case(tmp_path, probes_case, uninterrupted) -> None:
     out = tmp_path / "run"
     result = run_cli(probes_case, out, "--set", "run.duration=0.01")
