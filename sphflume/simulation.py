@@ -504,15 +504,23 @@ def run_setup(
     task = progress.add_task(case.case.name, total=duration, info="", completed=sim.t)
     log = progress_log(console)
     last_update = 0.0
+    checkpointed = started  # wall clock of the last checkpoint
+    wall_interval = case.output.checkpoint_wall_interval
     try:
         with progress, StopRequest() as stop:
             while sim.t < duration:
                 step_started = time.perf_counter()
                 dt = sim.step(duration)
-                governor.record(time.perf_counter() - step_started)
-                if sim.at_checkpointable_step and (sim.checkpoint_pending or stop.signum):
+                step_ended = time.perf_counter()
+                governor.record(step_ended - step_started)
+                if sim.at_checkpointable_step and (
+                    sim.checkpoint_pending
+                    or stop.signum
+                    or step_ended - checkpointed > wall_interval
+                ):
                     sim.checkpoint(CHECKPOINT, time.perf_counter() - started)
                     sim.checkpoint_pending = False
+                    checkpointed = time.perf_counter()
                     if stop.signum:
                         name = signal.Signals(stop.signum).name
                         status, exit_code = "interrupted", 128 + stop.signum

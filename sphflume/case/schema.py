@@ -266,6 +266,11 @@ class Output(Section):
         description="Simulated time between checkpoints (checkpoint.h5, for --resume) (s); "
         "default: the snapshot interval.",
     )
+    checkpoint_wall_interval: PositiveFloat = Field(
+        600.0,
+        description="Wall-clock time between checkpoints (s), whichever of the two comes first: "
+        "a killed run loses at most this much work, however slowly it runs.",
+    )
 
 
 class Stability(Section):

@@ -196,6 +196,28 @@ def test_killed_run_leaves_parseable_files_and_resumes(tmp_path, probes_case, un
     assert_same_run(uninterrupted, out)
 
 
+def test_checkpoints_follow_the_wall_clock_too(tmp_path, probes_case, uninterrupted):
+    """With simulated-time checkpoints only at the end, the wall-clock bound still writes
+    them: a run killed early loses no more than that bound, and resumes exactly."""
+    out = tmp_path / "run"
+    sparse = ("--set", "output.checkpoint_interval=10.0")
+    wall = ("--set", "output.checkpoint_wall_interval=0.2")
+
+    def checkpoint_before_the_end(folder: Path) -> bool:
+        return has_checkpoint(folder) and read_checkpoint(folder / "checkpoint.h5").t < 0.15
+
+    assert (
+        start_and_signal(
+            probes_case, out, signal.SIGKILL, checkpoint_before_the_end, *sparse, *wall
+        )
+        == -9
+    )
+    assert 0.0 < read_checkpoint(out / "checkpoint.h5").t < 0.3  # the end is at 0.3
+    result = run_cli(probes_case, out, "--resume", *sparse, *wall)
+    assert result.returncode == 0, result.stderr
+    assert_same_run(uninterrupted, out)
+
+
 def test_resume_extends_a_finished_run(tmp_path, probes_case, uninterrupted) -> None:
     out = tmp_path / "run"
     result = run_cli(probes_case, out, "--set", "run.duration=0.1")
