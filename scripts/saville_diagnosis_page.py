@@ -164,7 +164,8 @@ def analyse_run(folder: Path, name: str | None = None) -> dict[str, Any]:
         "crest_depth": _crest_depths(t, gauges, geo["rc"]),
     }
     names = [c for c in gauges.columns if c != "t"]
-    xs = [_gauge_x(gauges.header_comment or "", n) for n in names]
+    positions = {g["name"]: float(g["x"]) for g in summary["inputs"].get("gauges", [])}
+    xs = [positions.get(n) for n in names]
     along = sorted(
         (x, n) for x, n in zip(xs, names, strict=True) if x is not None and x <= geo["x_toe"]
     )
@@ -239,15 +240,6 @@ def snapshots_png(folder: Path) -> Path | None:
                 target = RECORDS / f"{folder.name}_snapshots.png"
                 shutil.copyfile(path, target)
                 return target
-    return None
-
-
-def _gauge_x(comment: str, name: str) -> float | None:
-    """A gauge's x from the series' header comment ("name x = 7 m, ...")."""
-    for part in comment.split(";")[-1].split(","):
-        words = part.split()
-        if len(words) >= 3 and words[0] == name and words[1] == "x":
-            return float(words[3])
     return None
 
 

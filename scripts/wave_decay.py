@@ -71,7 +71,7 @@ def _group_velocity(k: float) -> float:
 
 
 def measure(out: Path, case: dict) -> dict:
-    data = np.loadtxt(out / "gauges.csv", delimiter=",", comments="#", skiprows=2)
+    data = np.loadtxt(out / "gauges.csv", delimiter=",", skiprows=1)
     k = wavenumber(PERIOD, DEPTH)
     L = 2 * math.pi / k
     group = _group_velocity(k)

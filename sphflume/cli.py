@@ -454,6 +454,13 @@ def reanalyse(
             highlight=False,
             soft_wrap=True,
         )
+        if result.warning:
+            err.print(
+                f"warning: {run_dir}: {result.warning}",
+                markup=False,
+                highlight=False,
+                soft_wrap=True,
+            )
     if failed:
         raise typer.Exit(EXIT_INVALID_CASE)
 

@@ -599,6 +599,7 @@ def _summary(
         "resume": {"resumes": sim.resumes, "resumed_from_s": sim.resumed_from},
         "snapshots": len(sim.snapshots.entries),
         "overtopping": sim.recorder.summary(),
+        "series": sim.recorder.series_block(),
         "case_file": setup.source,
         "inputs": setup.case.model_dump(mode="json", exclude_none=True),
     }

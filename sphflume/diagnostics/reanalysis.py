@@ -33,6 +33,7 @@ class Reanalysis:
     q_star: float | None
     previous_window: tuple[float | None, float | None]
     window: tuple[float | None, float | None]
+    warning: str | None = None
 
 
 def reanalyse(folder: str | Path) -> Reanalysis:
@@ -59,11 +60,13 @@ def reanalyse(folder: str | Path) -> Reanalysis:
             toe = gauges.column("toe")
     previous = summary.get("overtopping") or {}
     block = overtopping_block(setup, line, toe)
+    warning = _unfinished(summary, float(line[-1, 0]))
     block["reanalysed"] = {
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "sphflume_version": __version__,
         "previous_q_star": previous.get("q_star"),
         "previous_window": previous.get("window"),
+        "warning": warning,
     }
     summary["overtopping"] = block
     write_json(folder / "summary.json", summary)
@@ -73,6 +76,18 @@ def reanalyse(folder: str | Path) -> Reanalysis:
         block.get("q_star"),
         _window(previous),
         _window(block),
+        warning,
+    )
+
+
+def _unfinished(summary: dict, t_last: float) -> str | None:
+    """What to say of a run that did not reach its duration: its window may be short."""
+    status = summary.get("status", "unknown")
+    if status == "completed":
+        return None
+    return (
+        f"the run is {status} (its series end at t = {t_last:.4g} s): the window may miss "
+        "waves it would have counted, and Q* is over what there is"
     )
 
 

@@ -43,7 +43,7 @@ class Recorder:
             self.gauge_series = CsvSeries(
                 out_dir / "gauges.csv",
                 ["t", *self.gauges.names],
-                f"free-surface elevation above still water (m); t (s); {positions}",
+                f"free-surface elevation above still water (m) at {positions}",
             )
         if case.pressure_probes:
             probes = case.pressure_probes
@@ -54,14 +54,15 @@ class Recorder:
             self.probe_series = CsvSeries(
                 out_dir / "pressure.csv",
                 ["t", *self.probes.names],
-                f"Shepard-interpolated pressure (Pa); t (s); {positions}",
+                f"Shepard-interpolated pressure (Pa) at {positions}",
             )
         if setup.overtopping_x is not None:
             self.line = OvertoppingLine(setup.overtopping_x, ids, x, kind)
             self.line_series = CsvSeries(
                 out_dir / "overtopping.csv",
                 ["t", "volume_m2", "discharge_m2_s"],
-                f"overtopped volume per metre of width across x = {setup.overtopping_x:g} m",
+                f"overtopped volume per metre of width across x = {setup.overtopping_x:g} m "
+                "(cumulative) and its rate",
             )
         self._last = (0.0, 0.0)
 
@@ -96,7 +97,7 @@ class Recorder:
         for name in ("gauge_series", "probe_series", "line_series"):
             series = getattr(self, name)
             if series is not None and series.path.exists():
-                loaded = CsvSeries.load(series.path)
+                loaded = CsvSeries.load(series.path, series.description)
                 loaded.truncate_after(t)
                 loaded.flush()
                 setattr(self, name, loaded)
@@ -106,9 +107,29 @@ class Recorder:
             self._last = (float(state["t_last"]), float(state["volume_last"]))
 
     def flush(self) -> None:
-        for series in (self.gauge_series, self.probe_series, self.line_series):
-            if series is not None:
-                series.flush()
+        for series in self._series():
+            series.flush()
+
+    def series_block(self) -> dict[str, Any]:
+        """The ``series`` block of summary.json: what each CSV file holds and its columns'
+        units (the files themselves start with their header line, for any reader)."""
+        units = {
+            "gauges.csv": "m",
+            "pressure.csv": "Pa",
+            "overtopping.csv": {"volume_m2": "m^2/m", "discharge_m2_s": "m^2/s per m"},
+        }
+        block = {}
+        for series in self._series():
+            unit = units[series.path.name]
+            columns = {"t": "s"} | {
+                c: unit[c] if isinstance(unit, dict) else unit for c in series.columns[1:]
+            }
+            block[series.path.name] = {"description": series.description, "units": columns}
+        return block
+
+    def _series(self) -> list[CsvSeries]:
+        candidates = (self.gauge_series, self.probe_series, self.line_series)
+        return [series for series in candidates if series is not None]
 
     def summary(self) -> dict[str, Any] | None:
         """The ``overtopping`` block of summary.json (None when the case has no line)."""

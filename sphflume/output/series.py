@@ -1,12 +1,16 @@
 """CSV time series that grow during a run: wave gauges, wall pressures, overtopping volumes.
 
-The file layout is plain CSV that any tool reads (``numpy.loadtxt(path, delimiter=",",
-skiprows=...)``, pandas with ``comment="#"``, a spreadsheet)::
+The file layout is plain CSV whose first line is the header, so that every tool reads it with
+its default arguments (``pandas.read_csv(path)``, ``numpy.genfromtxt(path, names=True,
+delimiter=",")``, a spreadsheet)::
 
-    # optional comment line(s), each starting with "# "
     t,eta_1,eta_2
     0.0,0.0,0.0
     0.05,0.0012345678901234567,-3.2e-05
+
+What the columns mean and their units are not in the file (a comment line above the header is
+what default readers take for the header): the run's ``summary.json`` lists them under
+``series``. Files of older versions, with ``#`` comment lines above the header, still load.
 
 Values are written with ``repr(float)``, the shortest text that reads back to the identical
 double, so resuming a run from the file loses nothing. Non-finite values appear as ``nan``,
@@ -51,9 +55,9 @@ class CsvSeries:
     columns
         All column names, the first being ``"t"`` (the time, in seconds). Names must not
         contain commas, line breaks or surrounding spaces.
-    header_comment
-        Text written above the header, each of its lines prefixed with ``"# "``: units, gauge
-        positions, the case name...
+    description
+        What the series holds (units, gauge positions...), for the run's summary; it is not
+        written into the file.
 
     Examples
     --------
@@ -66,11 +70,11 @@ class CsvSeries:
         self,
         path: str | os.PathLike[str],
         columns: Sequence[str],
-        header_comment: str | None = None,
+        description: str | None = None,
     ) -> None:
         self._path = Path(path)
         self._columns = tuple(columns)
-        self._header_comment = header_comment
+        self._description = description
         _check_columns(self._columns)
         self._rows: list[tuple[float, ...]] = []
         # Formatted text of each row, kept alongside the values so a flush formats nothing.
@@ -80,19 +84,22 @@ class CsvSeries:
     # ---------------------------------------------------------------------------- resume
 
     @classmethod
-    def load(cls, path: str | os.PathLike[str]) -> CsvSeries:
+    def load(cls, path: str | os.PathLike[str], description: str | None = None) -> CsvSeries:
         """Read an existing series file back, e.g. to continue it after a restart.
 
         Parameters
         ----------
         path
             A file written by :meth:`flush`.
+        description
+            The series' description (else that of an older file's comment lines, if any).
 
         Returns
         -------
         CsvSeries
-            The series with the file's columns, comment and rows; it is not dirty, so an
-            immediate :meth:`flush` leaves the file as it is.
+            The series with the file's columns and rows (the ``#`` comment lines of an older
+            file above its header become the description); it is not dirty, so an immediate
+            :meth:`flush` leaves the file as it is.
         """
         path = Path(path)
         lines = path.read_text(encoding="utf-8").splitlines()
@@ -102,7 +109,9 @@ class CsvSeries:
         if not lines:
             raise ValueError(f"{path}: no header line")
         columns = lines.pop(0).split(_SEPARATOR)
-        series = cls(path, columns, "\n".join(comment_lines) if comment_lines else None)
+        if description is None and comment_lines:
+            description = "\n".join(comment_lines)
+        series = cls(path, columns, description)
         for number, line in enumerate(lines, start=len(comment_lines) + 2):
             fields = line.split(_SEPARATOR)
             if len(fields) != len(columns):
@@ -159,11 +168,8 @@ class CsvSeries:
         """Rewrite the file atomically with the header and all rows, if anything changed."""
         if not self._dirty:
             return
-        header = []
-        if self._header_comment is not None:
-            header = [f"{_COMMENT} {line}".rstrip() for line in self._header_comment.splitlines()]
-        header.append(_SEPARATOR.join(self._columns))
-        atomic_write_text(self._path, "\n".join(header + self._lines) + "\n")
+        header = _SEPARATOR.join(self._columns)
+        atomic_write_text(self._path, "\n".join([header, *self._lines]) + "\n")
         self._dirty = False
 
     # ---------------------------------------------------------------------------- access
@@ -179,9 +185,9 @@ class CsvSeries:
         return self._columns
 
     @property
-    def header_comment(self) -> str | None:
-        """The comment written above the header, without the ``"# "`` prefixes."""
-        return self._header_comment
+    def description(self) -> str | None:
+        """What the series holds (not written into the file)."""
+        return self._description
 
     @property
     def rows(self) -> list[tuple[float, ...]]:

@@ -69,13 +69,28 @@ def test_the_window_and_q_star_come_from_the_series(finished_run) -> None:
     assert block["reanalysed"]["previous_q_star"] == 0.5
     assert block["eurotop_2018_q_star"] == pytest.approx(0.0426, abs=5e-4)
     assert summary["steps"] == 123 and summary["status"] == "completed"  # the rest is kept
+    assert result.warning is None and block["reanalysed"]["warning"] is None
 
 
 def test_the_command_reports_each_folder_and_exits_2_on_a_bad_one(finished_run, tmp_path):
     result = runner.invoke(app, ["reanalyse", str(finished_run), str(tmp_path / "nothing")])
     assert result.exit_code == EXIT_INVALID
     assert "Q* 0.5 -> 0.06386, window 9.70-14.50 s -> 9.73-28.65 s" in result.stdout
-    assert "nothing/summary.json not found" in result.stderr
+    assert "nothing does not exist" in result.stderr
+
+
+def test_an_unfinished_run_is_reanalysed_with_a_warning(finished_run) -> None:
+    path = finished_run / "summary.json"
+    summary = json.loads(path.read_text(encoding="utf-8"))
+    summary["status"] = "interrupted"
+    path.write_text(json.dumps(summary), encoding="utf-8")
+    result = runner.invoke(app, ["reanalyse", str(finished_run)])
+    assert result.exit_code == 0
+    assert "warning:" in result.stderr and "interrupted" in result.stderr
+    assert "window may miss waves" in result.stderr
+    block = json.loads(path.read_text(encoding="utf-8"))["overtopping"]
+    assert "interrupted" in block["reanalysed"]["warning"]
+    assert reanalyse(finished_run).warning is not None
 
 
 def test_a_run_without_an_overtopping_line_is_refused(finished_run) -> None:

@@ -218,6 +218,25 @@ def test_checkpoints_follow_the_wall_clock_too(tmp_path, probes_case, uninterrup
     assert_same_run(uninterrupted, out)
 
 
+def test_series_files_read_with_default_arguments(uninterrupted) -> None:
+    """The CSV files start with their header (what each column means is in the summary), so
+    numpy's and the csv module's default readers find the columns."""
+    import csv
+
+    summary = json.loads((uninterrupted / "summary.json").read_text())
+    for name in SERIES:
+        path = uninterrupted / name
+        named = np.genfromtxt(path, names=True, delimiter=",")
+        with path.open(newline="") as stream:
+            rows = list(csv.DictReader(stream))
+        columns = CsvSeries.load(path).columns
+        assert named.dtype.names == columns == tuple(rows[0])
+        assert np.isfinite(named["t"]).all() and len(rows) == named.shape[0]
+        assert summary["series"][name]["units"]["t"] == "s"
+        assert set(summary["series"][name]["units"]) == set(columns)
+    assert summary["series"]["pressure.csv"]["units"]["wall"] == "Pa"
+
+
 def test_resume_extends_a_finished_run(tmp_path, probes_case, uninterrupted) -> None:
     out = tmp_path / "run"
     result = run_cli(probes_case, out, "--set", "run.duration=0.1")

@@ -342,7 +342,7 @@ TRICKY = [0.1 + 0.2, 1e-300, -2.5e300, 5e-324, 1 / 3, math.nan, math.inf, -math.
 
 def test_csv_round_trip_is_exact(tmp_path: Path) -> None:
     path = tmp_path / "gauges.csv"
-    series = CsvSeries(path, ["t", "eta_1", "eta_2"], header_comment="wave gauges [m]\nx = 2, 4")
+    series = CsvSeries(path, ["t", "eta_1", "eta_2"], description="wave gauges [m]")
     series.append([0.0, 1, np.float32(0.5)])
     series.extend([[0.1 * k, value, -value] for k, value in enumerate(TRICKY, start=1)])
     series.append({"eta_2": 7.0, "t": 99.0, "eta_1": np.float64(0.2)})
@@ -350,18 +350,34 @@ def test_csv_round_trip_is_exact(tmp_path: Path) -> None:
     series.flush()
 
     lines = path.read_text().splitlines()
-    assert lines[:3] == ["# wave gauges [m]", "# x = 2, 4", "t,eta_1,eta_2"]
-    assert lines[3] == "0.0,1.0,0.5"
-    assert lines[4] == f"0.1,{0.1 + 0.2!r},{-(0.1 + 0.2)!r}"
+    assert lines[0] == "t,eta_1,eta_2"  # the header first: default readers find it
+    assert lines[1] == "0.0,1.0,0.5"
+    assert lines[2] == f"0.1,{0.1 + 0.2!r},{-(0.1 + 0.2)!r}"
 
     loaded = CsvSeries.load(path)
     assert loaded.columns == ("t", "eta_1", "eta_2")
-    assert loaded.header_comment == "wave gauges [m]\nx = 2, 4"
+    assert loaded.description is None  # the description is the summary's, not the file's
     assert len(loaded) == len(series) == 11
     np.testing.assert_array_equal(loaded.to_array(), series.to_array())  # NaN-aware equality
     assert np.signbit(loaded.column("eta_1")[-2])  # -0.0 kept
     assert loaded.last_time == 99.0
-    np.testing.assert_array_equal(np.loadtxt(path, delimiter=",", skiprows=3), series.to_array())
+    np.testing.assert_array_equal(np.loadtxt(path, delimiter=",", skiprows=1), series.to_array())
+    named = np.genfromtxt(path, names=True, delimiter=",")  # default arguments otherwise
+    assert named.dtype.names == ("t", "eta_1", "eta_2")
+    np.testing.assert_array_equal(named["t"], series.column("t"))
+
+
+def test_csv_of_an_older_version_with_comment_lines_still_loads(tmp_path: Path) -> None:
+    path = tmp_path / "gauges.csv"
+    path.write_text(
+        "# free-surface elevation (m); t (s); toe x = 24.6 m\nt,toe\n0.0,0.0\n0.5,0.25\n"
+    )
+    loaded = CsvSeries.load(path)
+    assert loaded.columns == ("t", "toe") and loaded.rows == [(0.0, 0.0), (0.5, 0.25)]
+    assert loaded.description == "free-surface elevation (m); t (s); toe x = 24.6 m"
+    loaded.append([1.0, 0.5])
+    loaded.flush()
+    assert path.read_text().splitlines()[0] == "t,toe"
 
 
 def test_csv_resume_truncate_and_continue(tmp_path: Path) -> None:

@@ -36,8 +36,8 @@ def gauges(request, tmp_path_factory, data_dir):
     scheme = [f'numerics.integrator="{request.param}"']
     result = sphflume.run(data_dir / "flat_flume.toml", out, overrides=scheme, threads=1)
     assert result.summary["status"] == "completed"
-    data = np.loadtxt(out / "gauges.csv", delimiter=",", comments="#", skiprows=2)
-    names = (out / "gauges.csv").read_text().splitlines()[1].split(",")
+    data = np.loadtxt(out / "gauges.csv", delimiter=",", skiprows=1)
+    names = (out / "gauges.csv").read_text().splitlines()[0].split(",")
     return {name: data[:, k] for k, name in enumerate(names)}
 
 

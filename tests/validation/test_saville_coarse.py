@@ -25,7 +25,7 @@ def test_config1_at_dx_0p1_gives_all_outputs_and_a_mean_discharge(tmp_path, case
     assert summary["balance"]["particles_lost"] == 0
     for name in ("gauges.csv", "overtopping.csv", "particles.pvd", "summary.json"):
         assert (tmp_path / name).exists()
-    header = (tmp_path / "gauges.csv").read_text().splitlines()[1].split(",")
+    header = (tmp_path / "gauges.csv").read_text().splitlines()[0].split(",")
     assert header[:3] == ["t", "offshore", "toe"]
     overtopping = summary["overtopping"]
     assert overtopping["q_star"] is not None and overtopping["q_star"] > 0.0
