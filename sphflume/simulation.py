@@ -505,6 +505,7 @@ def run_setup(
     log = progress_log(console)
     last_update = 0.0
     checkpointed = started  # wall clock of the last checkpoint
+    dt = math.nan  # no step yet (a resume at the end of the run makes none)
     wall_interval = case.output.checkpoint_wall_interval
     try:
         with progress, StopRequest() as stop:
@@ -529,14 +530,15 @@ def run_setup(
                 now = time.perf_counter()
                 if now - last_update > 0.5:
                     last_update = now
-                    rate = (model.steps - steps0) / max(now - started, 1e-9)
-                    info = f"t={sim.t:.3f} s  dt={dt:.2e} s  {rate:.0f} steps/s"
+                    info = _progress_info(sim.t, dt, model.steps - steps0, now - started)
                     progress.update(task, completed=sim.t, info=info)
                     if log is not None:
                         log.update(case.case.name, sim.t / duration, info)
                     if on_progress is not None:
                         on_progress(sim.t, duration, info)
-            progress.update(task, completed=sim.t)
+            # the last frame shows where the run ended, not the last half-second update
+            info = _progress_info(sim.t, dt, model.steps - steps0, time.perf_counter() - started)
+            progress.update(task, completed=sim.t, info=info)
         if status == "completed":
             sim.checkpoint(CHECKPOINT, time.perf_counter() - started)
     except Unstable as error:
@@ -557,6 +559,10 @@ def run_setup(
     if console is not None:
         _print_summary(console, data)
     return RunSummary(data, exit_code, out_dir, model)
+
+
+def _progress_info(t: float, dt: float, steps: int, wall: float) -> str:
+    return f"t={t:.3f} s  dt={dt:.2e} s  {steps / max(wall, 1e-9):.0f} steps/s"
 
 
 def _summary(

@@ -29,3 +29,19 @@ def test_only_for_output_that_is_not_a_terminal() -> None:
     assert progress_log(None) is None
     assert progress_log(Console(file=io.StringIO(), force_terminal=True)) is None
     assert isinstance(progress_log(Console(file=io.StringIO())), ProgressLog)
+
+
+def test_the_last_frame_of_the_bar_shows_where_the_run_ended(tmp_path, cases_dir) -> None:
+    """Updates come every half second; the final frame must not show a stale time (it showed
+    `100.0% t=0.047 s` on a 0.05 s run)."""
+    from sphflume.api import setup
+    from sphflume.simulation import run_setup
+
+    stream = io.StringIO()
+    console = Console(file=stream, force_terminal=True, width=200)
+    built = setup(cases_dir / "hydrostatic_tank.toml", ["run.duration=0.05"])
+    run_setup(built, tmp_path / "run", threads=1, console=console)
+    text = stream.getvalue()
+    assert "100.0%" in text
+    last_frame = text[text.rindex("100.0%") :]
+    assert "t=0.050 s" in last_frame
