@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.case import schema
+from sphflume.case import limits, schema
 from sphflume.case.io import CaseError, Problem
 from sphflume.case.schema import Case, DynamicWalls, NoWavemaker
 from sphflume.geometry.lattice import Lattice, build_lattice
@@ -24,7 +24,14 @@ from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
 from sphflume.sph.kernels import make_kernel
 from sphflume.sph.rates import Particles, Physics
-from sphflume.wavemaker import FlexiblePistonMotion, NoMotion, make_motion
+from sphflume.wavemaker import (
+    FlexiblePistonMotion,
+    NoMotion,
+    make_motion,
+    piston_height_to_stroke,
+    wavelength,
+    wavenumber,
+)
 
 MIN_PARTICLES_OVER_DEPTH = 4
 MAX_PARTICLES = 10_000_000
@@ -91,7 +98,17 @@ class Setup:
             "duration": self.case.run.duration,
             "paddle_stroke": getattr(self.motion, "stroke", None),
             "overtopping_x": self.overtopping_x,
+            "waves": self.wave_notes(),
         }
+
+    def wave_notes(self) -> dict[str, list[str]] | None:
+        """What the wave asked for at the paddle is (facts) and what may not be meant
+        (warnings), for validate and the start of a run; None without a wavemaker."""
+        waves = wave_numbers(self.case, self.profile)
+        if waves is None:
+            return None
+        facts, warnings = limits.notes(waves)
+        return {"facts": facts, "warnings": warnings}
 
 
 def build_setup(case: Case, source: str = "<case>") -> Setup:
@@ -211,7 +228,46 @@ def _geometry_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[
             )
         elif not profile.x_start < line < profile.x_end:
             problems.append(Problem("overtopping.x", line, inside))
+    waves = _wave_problems(case, profile)
+    if waves:  # the paddle motion of such a wave means nothing: no size checks on it
+        return problems + waves
     return problems + _size_problems(case, profile, H_ref)
+
+
+def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None:
+    """The regular wave the wavemaker is asked for, at the paddle (None without one)."""
+    wavemaker = case.wavemaker
+    if isinstance(wavemaker, NoWavemaker):
+        return None
+    depth = profile.water_depth_at(profile.x_start)
+    period = wavemaker.period
+    k = wavenumber(period, depth)
+    stroke = getattr(wavemaker, "stroke", None)
+    if wavemaker.wave_height is not None:
+        height = wavemaker.wave_height
+        if wavemaker.kind == "piston":
+            stroke = height / piston_height_to_stroke(k, depth)
+    else:
+        height = stroke * piston_height_to_stroke(k, depth)
+    return limits.WaveNumbers(height, period, depth, wavelength(period, depth), stroke)
+
+
+def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
+    """A wave higher than the water is deep, or beyond the breaking limit, is refused."""
+    try:
+        waves = wave_numbers(case, profile)
+    except (ValueError, RuntimeError, ArithmeticError):
+        return []  # a period the motion cannot be computed for: _size_problems names it
+    if waves is None:
+        return []
+    wavemaker = case.wavemaker
+    key = "wave_height" if wavemaker.wave_height is not None else "stroke"
+    given = getattr(wavemaker, key)
+    implied = "" if key == "wave_height" else f" (the stroke makes H = {waves.height:.4g} m)"
+    return [
+        Problem(f"wavemaker.{key}", given, f"H{implied} must be {reason}")
+        for reason in limits.refusals(waves)
+    ]
 
 
 def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Problem]:

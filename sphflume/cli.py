@@ -97,7 +97,18 @@ def validate(
         table.add_row("paddle stroke S (m)", f"{info['paddle_stroke']:.4g}")
     table.add_row("dt estimate (s)", f"{info['dt_estimate']:.3g}")
     table.add_row("steps estimate", f"{info['steps_estimate']:,} for {info['duration']:g} s")
+    waves = info["waves"]
+    if waves is not None:
+        for k, fact in enumerate(waves["facts"]):
+            table.add_row("wave at the paddle" if k == 0 else "", escape(fact))
     out.print(table)
+    _print_wave_warnings(info)
+
+
+def _print_wave_warnings(info: dict) -> None:
+    """What the case asks of its waves that is legal but probably not meant."""
+    for warning in (info["waves"] or {}).get("warnings", []):
+        err.print(f"warning: {warning}", markup=False, highlight=False, soft_wrap=True)
 
 
 @app.command()
@@ -180,6 +191,7 @@ def run(
     else:
         _fail_usage("give a CASE file (or --resume --out DIR to continue the run there)")
     _check_path(folder_problem(out_dir), "--out")
+    _print_wave_warnings({"waves": setup.wave_notes()})
     if holds_run(out_dir) and not (overwrite or resume):
         _fail_usage(
             f"{out_dir} already holds a run; choose another --out, add --resume to continue it "

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, Strict, model_validator
+from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 
 # Strict: TOML values are typed, so a number must be written as one (not `true` or "0.1");
 # an int is still a valid float.
@@ -79,12 +79,27 @@ class PolylineShape(Section):
         description="(x, z) points of the bed and structure, x not decreasing (m).",
     )
 
-    @model_validator(mode="after")
-    def _x_non_decreasing(self) -> PolylineShape:
-        xs = [p[0] for p in self.points]
+    @field_validator("points")
+    @classmethod
+    def _a_profile_that_goes_one_way(
+        cls, points: list[tuple[float, float]]
+    ) -> list[tuple[float, float]]:
+        xs = [p[0] for p in points]
         if any(b < a for a, b in zip(xs, xs[1:], strict=False)):
             raise ValueError("x of the points must not decrease from the paddle to the end wall")
-        return self
+        for k, (a, b) in enumerate(zip(points, points[1:], strict=False)):
+            if a == b:
+                raise ValueError(f"points {k} and {k + 1} repeat the point {list(a)}")
+        # at one x (a vertical wall) the points must go only up or only down: a turn there
+        # would fold the profile back onto itself
+        for k in range(1, len(points) - 1):
+            (x0, z0), (x1, z1), (x2, z2) = points[k - 1], points[k], points[k + 1]
+            if x0 == x1 == x2 and (z1 - z0) * (z2 - z1) < 0.0:
+                raise ValueError(
+                    f"the profile folds back onto itself at point {k} {list(points[k])}: at "
+                    "one x the points must go only up or only down"
+                )
+        return points
 
 
 FlumeShape = Annotated[BeachStructureShape | PolylineShape, Field(discriminator="kind")]
@@ -175,7 +190,13 @@ class Numerics(Section):
         "symplectic (position Verlet) evaluate the forces twice per step, leapfrog "
         "(kick-drift-kick) once.",
     )
-    cfl: Real = Field(0.2, gt=0.0, le=5.0, description="Courant number of the Monaghan-Kos step.")
+    cfl: Real = Field(
+        0.2,
+        gt=0.0,
+        le=1.0,
+        description="Courant number of the Monaghan-Kos step (-): at most 1, the bound of any "
+        "explicit scheme; 0.2 (DualSPHysics's default) to 0.4 keep SPH runs stable.",
+    )
     density_treatment: DensityTreatment = Field(
         default_factory=lambda: ShepardFilter(kind="shepard"),
         description="Shepard filter every N steps, delta-SPH diffusion, or none.",

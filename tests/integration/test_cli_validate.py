@@ -155,6 +155,20 @@ BAD_FILES = {
     "wrong type": (_set("run.duration", "long"), "run.duration = 'long': Input should be"),
     "boolean as number": (_set("flume.water_depth", True), "flume.water_depth = True"),
     "out of range": (_set("numerics.cfl", 6.0), "numerics.cfl = 6.0: Input should be less"),
+    "cfl above 1": (
+        _set("numerics.cfl", 1.5),
+        "numerics.cfl = 1.5: Input should be less than or equal to 1",
+    ),
+    "repeated point": (
+        _set("flume.shape.points", [[0.0, 0.0], [0.5, 0.0], [0.5, 0.0], [1.0, 0.0]]),
+        "flume.shape.points = [[0.0, 0.0], [0.5, 0.0], [0.5, 0.0], [1.0, 0.0]]: points 1 and 2 "
+        "repeat the point [0.5, 0.0]",
+    ),
+    "profile folding back": (
+        _set("flume.shape.points", [[0.0, 0.0], [0.5, 0.0], [0.5, 0.4], [0.5, 0.2], [1.0, 0.2]]),
+        "flume.shape.points = [[0.0, 0.0], [0.5, 0.0], [0.5, 0.4], [0.5, 0.2], [1.0, 0.2]]: the "
+        "profile folds back onto itself at point 2",
+    ),
     "nan": (_set("numerics.particle_spacing", float("nan")), "numerics.particle_spacing = nan"),
     "bad option": (_set("viscosity.kind", "magic"), "viscosity.kind = 'magic': one of"),
     "option parameter": (_set("viscosity.alpha", -1.0), "viscosity.alpha = -1.0: Input should"),
@@ -218,10 +232,57 @@ def test_toe_depth_deeper_than_the_water(tmp_path: Path) -> None:
 
 
 def test_paddle_motion_must_fit_the_flume() -> None:
-    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.wave_height=500")
-    assert code == EXIT_INVALID and "  - wavemaker.wave_height = 500.0: smaller" in stderr
+    # a long wave of legal height whose stroke runs the paddle into the beach
+    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.period=60")
+    assert code == EXIT_INVALID and "  - wavemaker.wave_height = 1.0: smaller" in stderr
     code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.period=1e-300")
     assert code == EXIT_INVALID and "  - wavemaker.period = 1e-300: a period for which" in stderr
+
+
+@pytest.mark.parametrize(
+    ("overrides", "expected"),
+    [
+        (
+            ["wavemaker.wave_height=3.5"],
+            "  - wavemaker.wave_height = 3.5: H must be below the still-water depth at the "
+            "paddle, 3 m",
+        ),
+        (
+            ["wavemaker.wave_height=2.5"],
+            "  - wavemaker.wave_height = 2.5: H must be at most 2.215 m: steeper waves break at "
+            "the paddle (Miche: H/L <= 0.142 tanh(kd) = 0.09489",
+        ),
+        (
+            ['wavemaker={kind="piston",stroke=4.0,period=4.73}'],
+            "  - wavemaker.stroke = 4.0: H (the stroke makes H = 3.203 m) must be below the "
+            "still-water depth",
+        ),
+    ],
+)
+def test_waves_that_cannot_be_made_are_refused(overrides, expected) -> None:
+    code, _, stderr = validate(str(SAVILLE1), *[a for o in overrides for a in ("--set", o)])
+    assert code == EXIT_INVALID and expected in stderr, stderr
+
+
+def test_waves_are_described_and_unlikely_ones_warned_of() -> None:
+    info = validate_json(str(SAVILLE1))["waves"]
+    assert any("Ursell number H L^2/d^3 = 20.2" in fact for fact in info["facts"])
+    assert any("S = 1.249 m" in fact for fact in info["facts"])
+    assert [w.split(" is ")[0] for w in info["warnings"]] == ["H/d = 0.33"]
+    code, stdout, stderr = validate(str(SAVILLE1), "--set", "wavemaker.period=12")
+    assert code == 0 and "wave at the paddle" in stdout
+    assert "warning: Ursell number" in stderr and "cnoidal" in stderr
+    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.wave_height=2.0")
+    assert code == 0 and "of Miche's breaking steepness at the paddle" in stderr
+    tank = validate_json(str(CASES / "hydrostatic_tank.toml"))
+    assert tank["waves"] is None
+
+
+def test_run_warns_of_its_waves_at_the_start(tmp_path: Path) -> None:
+    (tmp_path / "summary.json").write_text("{}")  # a folder holding a run: refused after
+    result = runner.invoke(app, ["run", str(SAVILLE1), "--out", str(tmp_path)])
+    assert result.exit_code == EXIT_INVALID
+    assert result.stderr.startswith("warning: H/d = 0.33 is large for first-order generation")
 
 
 def test_every_problem_is_reported_at_once(tmp_path: Path) -> None:
@@ -291,7 +352,7 @@ def test_list_item_overrides() -> None:
 @pytest.mark.parametrize(
     ("override", "expected"),
     [
-        ("numerics.cfl=7", "numerics.cfl = 7: Input should be less than or equal to 5"),
+        ("numerics.cfl=7", "numerics.cfl = 7: Input should be less than or equal to 1"),
         ("numerics.particle_spacing=0", "numerics.particle_spacing = 0: Input should be greater"),
         ("output.snapshot_interval=-0.1", "output.snapshot_interval = -0.1: Input should be"),
         ("run.duration=soon", "run.duration = 'soon': Input should be a valid number"),

@@ -168,7 +168,9 @@ def _check(args: list[str], path: Path, as_json: bool = True) -> int:
     assert "Traceback" not in result.stdout
     assert "Traceback" not in result.stderr
     if result.exit_code == 0 and not as_json:
-        assert "particles" in result.stdout and result.stderr == ""
+        assert "particles" in result.stdout
+        # a valid case may only be warned of (waves it probably does not mean)
+        assert all(line.startswith("warning: ") for line in result.stderr.splitlines())
     elif result.exit_code == 0:
         info = json.loads(result.stdout, parse_constant=_reject_constant)
         assert result.stdout.count("\n") == 1

@@ -298,12 +298,20 @@ def test_an_existing_run_is_not_overwritten_without_the_option(
 
 def test_unstable_run_stops_with_a_diagnosis(tmp_path, cases_dir) -> None:
     out = tmp_path / "cfl3"
-    result = run_cli(cases_dir / "dam_break.toml", out, "--set", "numerics.cfl=3.0")
+    # the largest legal Courant number with no density treatment
+    unstable = ("--set", "numerics.cfl=1.0", "--set", 'numerics.density_treatment={kind="none"}')
+    result = run_cli(cases_dir / "dam_break.toml", out, *unstable)
     assert result.returncode == 3, result.stderr
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == "unstable"
     diagnosis = summary["stability"]["diagnosis"]
-    assert diagnosis["check"] in {"density blow-up", "time step collapse", "non-finite values"}
+    checks = {
+        "density blow-up",
+        "time step collapse",
+        "non-finite values",
+        "energy growth in a closed tank",
+    }
+    assert diagnosis["check"] in checks
     assert diagnosis["particle_ids"] and "numerics.cfl" in diagnosis["advice"]
     assert "Try:" in summary["message"] and summary["simulated_time_s"] < 0.17
     last = read_pvd(out / "particles.pvd")[-1]

@@ -166,10 +166,11 @@ def test_model_level_rules_name_their_section() -> None:
     data["overtopping"] = {"first_wave": 5, "last_wave": 3}
     data["flume"]["shape"] = {"kind": "polyline", "points": [[0.0, 0.0], [2.0, 0.0], [1.0, 0]]}
     problems = _problems(data)
-    assert sorted(problems) == ["flume.shape", "overtopping", "wavemaker"]
+    # the polyline's rule is on its points alone, so it names them
+    assert sorted(problems) == ["flume.shape.points", "overtopping", "wavemaker"]
     assert "exactly one of stroke or wave_height" in problems["wavemaker"].allowed
     assert "last_wave must be greater than first_wave" in problems["overtopping"].allowed
-    assert "must not decrease" in problems["flume.shape"].allowed
+    assert "must not decrease" in problems["flume.shape.points"].allowed
     # whole-case rules run once every section is valid
     data = _flume()
     data["gauges"][1]["name"] = "offshore"
