@@ -508,6 +508,8 @@ def run_setup(
     dt = math.nan  # no step yet (a resume at the end of the run makes none)
     wall_interval = case.output.checkpoint_wall_interval
     try:
+        if not resume:
+            sim.monitor.check_start(model)
         with progress, StopRequest() as stop:
             while sim.t < duration:
                 step_started = time.perf_counter()

@@ -18,7 +18,9 @@ from typing import Any
 import numpy as np
 
 from sphflume.case.schema import NoWavemaker
-from sphflume.geometry.lattice import FLUID, RETIRED
+from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED, WALL
+
+KIND_NAMES = {FLUID: "fluid", WALL: "wall", PADDLE: "paddle", RETIRED: "retired"}
 
 WORST_SHOWN = 5  # particles named in a diagnosis
 
@@ -34,13 +36,17 @@ class Diagnosis:
     advice: str
     ids: tuple[int, ...] = ()
     positions: tuple[tuple[float, float], ...] = ()
+    kinds: tuple[str, ...] = ()  # fluid, wall, paddle or retired, for each particle named
 
     @property
     def message(self) -> str:
         where = ""
         if self.ids:
-            pairs = zip(self.ids, self.positions, strict=True)
-            places = ", ".join(f"#{i} at ({x:.4g}, {z:.4g}) m" for i, (x, z) in pairs)
+            kinds = self.kinds or ("",) * len(self.ids)
+            places = ", ".join(
+                f"#{i}{f' ({kind})' if kind else ''} at ({x:.4g}, {z:.4g}) m"
+                for i, (x, z), kind in zip(self.ids, self.positions, kinds, strict=True)
+            )
             where = f"; particles {places}"
         return (
             f"{self.check} at t = {self.t:.6g} s (step {self.step:,}): {self.detail}{where}. "
@@ -56,6 +62,7 @@ class Diagnosis:
             "advice": self.advice,
             "particle_ids": list(self.ids),
             "particle_positions_m": [list(p) for p in self.positions],
+            "particle_kinds": list(self.kinds),
         }
 
 
@@ -84,6 +91,9 @@ class Scene:
     closed: bool
     cfl: float
     sound_speed_coefficient: float
+    gamma: float
+    density_treatment: str  # "shepard", "delta_sph" or "none"
+    viscosity: Any  # the case's [viscosity] section
 
 
 @dataclass
@@ -134,6 +144,30 @@ class Monitor:
         if self.scene.closed:
             self.energy0 = fluid_energy(model.particles, self.scene.g)
 
+    def check_start(self, model: Any) -> None:
+        """The initial state, before the first step: water at rest whose density is already
+        beyond the limit (a sound speed too low for the depth) fails here, as what it is."""
+        scene = self.scene
+        p = model.particles
+        error = np.abs(p.rho / scene.rho0 - 1.0)
+        limit = self.settings.density_error_limit
+        if float(error.max(initial=0.0)) <= limit:
+            return
+        coefficient = scene.sound_speed_coefficient
+        compression = (1.0 + scene.gamma / coefficient**2) ** (1.0 / scene.gamma) - 1.0
+        self._worst(
+            model,
+            np.where(p.kind == FLUID, error, -np.inf),
+            0.0,
+            "initial density beyond the limit",
+            f"the particles at rest already have |rho/rho0 - 1| up to {float(error.max()):.3g}, "
+            f"beyond stability.density_error_limit = {limit:g}: with c0 = {coefficient:g} "
+            f"sqrt(g H) the hydrostatic pressure compresses the water at the deepest bed by "
+            f"(1 + gamma / {coefficient:g}^2)^(1/gamma) - 1 = {compression:.3g}",
+            f"a larger fluid.sound_speed_coefficient (now {coefficient:g}; 10, the usual "
+            "choice, keeps the compression near 1 %)",
+        )
+
     def state(self) -> dict[str, float]:
         """What a checkpoint keeps: the reference energy and the extremes seen so far."""
         return {
@@ -163,11 +197,8 @@ class Monitor:
             "largest_energy_growth": self.largest_energy_growth if self.scene.closed else None,
         }
 
-    def _fail(self, check, t, step, detail, advice, ids=(), x=(), z=()) -> None:
-        positions = tuple((float(a), float(b)) for a, b in zip(x, z, strict=True))
-        raise Unstable(
-            Diagnosis(check, t, step, detail, advice, tuple(int(i) for i in ids), positions)
-        )
+    def _fail(self, check, t, step, detail, advice) -> None:
+        raise Unstable(Diagnosis(check, t, step, detail, advice))
 
     def _advice_smaller_step(self) -> str:
         return (
@@ -178,7 +209,33 @@ class Monitor:
     def _worst(self, model: Any, badness: np.ndarray, t: float, check: str, detail, advice):
         order = np.argsort(-badness)[:WORST_SHOWN]
         p = model.particles
-        self._fail(check, t, model.steps, detail, advice, model.ids[order], p.x[order], p.z[order])
+        kinds = tuple(KIND_NAMES.get(int(k), str(int(k))) for k in p.kind[order])
+        positions = tuple((float(a), float(b)) for a, b in zip(p.x[order], p.z[order], strict=True))
+        ids = tuple(int(i) for i in model.ids[order])
+        raise Unstable(Diagnosis(check, t, model.steps, detail, advice, ids, positions, kinds))
+
+    def _advice_density(self) -> str:
+        """What may hold the density down, among what the case does not do already."""
+        scene = self.scene
+        advice = [
+            f"a larger fluid.sound_speed_coefficient (now {scene.sound_speed_coefficient:g}) "
+            "so the fluid is stiffer",
+            f"a smaller numerics.cfl (now {scene.cfl:g})",
+        ]
+        if scene.density_treatment == "none":
+            advice.append("a density treatment (numerics.density_treatment)")
+        elif scene.density_treatment == "shepard":
+            advice.append('delta-SPH (numerics.density_treatment = {kind = "delta_sph"})')
+        return ", ".join(advice[:-1]) + ", or " + advice[-1]
+
+    def _advice_viscosity(self) -> str:
+        """More damping, said in the terms of the case's own viscosity."""
+        viscosity = self.scene.viscosity
+        if viscosity.kind == "artificial":
+            return f"a larger viscosity.alpha (now {viscosity.alpha:g})"
+        if viscosity.kind == "none":
+            return "viscosity (viscosity.kind)"
+        return 'artificial viscosity (viscosity = {kind = "artificial", alpha = 0.01})'
 
     def _too_many(self, count: int, fluid_count: int) -> bool:
         return count > self.settings.lost_fraction_limit * fluid_count
@@ -230,7 +287,6 @@ def _density(monitor: Monitor, model: Any, t: float) -> None:
         )
     limit = monitor.settings.density_error_limit
     if largest > limit:
-        scene = monitor.scene
         monitor._worst(
             model,
             error,
@@ -238,9 +294,7 @@ def _density(monitor: Monitor, model: Any, t: float) -> None:
             "density blow-up",
             f"|rho/rho0 - 1| reached {largest:.3g}, beyond stability.density_error_limit = "
             f"{limit:g} ({np.count_nonzero(error > limit)} particles)",
-            f"a larger fluid.sound_speed_coefficient (now {scene.sound_speed_coefficient:g}) so "
-            f"the fluid is stiffer, a smaller numerics.cfl (now {scene.cfl:g}), or a density "
-            "treatment (numerics.density_treatment)",
+            monitor._advice_density(),
         )
 
 
@@ -258,7 +312,8 @@ def _left_domain(monitor: Monitor, model: Any, t: float) -> None:
             f"{np.count_nonzero(outside)} fluid particles are outside x = {x_min:.4g}..{x_max:.4g}"
             f" m, z = {z_min:.4g}..{z_max:.4g} m (stability.lost_fraction_limit = "
             f"{monitor.settings.lost_fraction_limit:g} of the fluid)",
-            monitor._advice_smaller_step() + ", or viscosity (viscosity.kind) to damp ejections",
+            monitor._advice_smaller_step()
+            + f", or {monitor._advice_viscosity()} to damp ejections",
         )
 
 
@@ -302,7 +357,7 @@ def _energy_growth(monitor: Monitor, model: Any, t: float) -> None:
             "energy growth in a closed tank",
             f"the fluid's kinetic + potential energy grew by {growth:.3g} M g D (limit "
             f"stability.energy_growth_limit = {limit:g}); the fastest particles are named",
-            monitor._advice_smaller_step() + ", or viscosity (viscosity.kind)",
+            monitor._advice_smaller_step() + f", or {monitor._advice_viscosity()}",
         )
 
 
@@ -323,6 +378,9 @@ def make_monitor(setup: Any, box: tuple[float, float, float, float]) -> Monitor:
         closed=isinstance(case.wavemaker, NoWavemaker),
         cfl=case.numerics.cfl,
         sound_speed_coefficient=case.fluid.sound_speed_coefficient,
+        gamma=case.fluid.gamma,
+        density_treatment=case.numerics.density_treatment.kind,
+        viscosity=case.viscosity,
     )
     checks = [_non_finite, _density, _left_domain, _entered_solid]
     if scene.closed:

@@ -160,6 +160,78 @@ def test_the_diagnosis_says_what_to_change(tank) -> None:
     assert "fluid.sound_speed_coefficient" in message and "particles #" in message
 
 
+def _monitor_of(cases_dir, *overrides: str):
+    setup = sphflume.setup(cases_dir / "hydrostatic_tank.toml", list(overrides))
+    model = make_model(setup)
+    return model, make_monitor(setup, domain_box(setup))
+
+
+def test_a_too_soft_fluid_fails_before_the_first_step_as_what_it_is(cases_dir) -> None:
+    """c0 = sqrt(gH): the hydrostatic compression (1 + 7)^(1/7) - 1 = 0.35 is there at t = 0;
+    it is named as such, with fluid particles, and the advice is the sound speed alone."""
+    model, monitor = _monitor_of(cases_dir, "fluid.sound_speed_coefficient=1")
+    with pytest.raises(Unstable) as caught:
+        monitor.check_start(model)
+    diagnosis = caught.value.diagnosis
+    assert diagnosis.check == "initial density beyond the limit" and diagnosis.step == 0
+    assert "compresses the water at the deepest bed by" in diagnosis.detail
+    assert "0.346" in diagnosis.detail
+    assert set(diagnosis.kinds) == {"fluid"}
+    assert "fluid.sound_speed_coefficient (now 1" in diagnosis.advice
+    assert "density treatment" not in diagnosis.advice and "cfl" not in diagnosis.advice
+    model, monitor = _monitor_of(cases_dir)
+    monitor.check_start(model)  # the shipped tank starts within the limit
+
+
+def test_a_run_that_starts_beyond_the_limit_stops_at_step_0_with_its_snapshot(
+    tmp_path, cases_dir
+) -> None:
+    result = sphflume.run(
+        cases_dir / "hydrostatic_tank.toml",
+        tmp_path / "run",
+        overrides=["fluid.sound_speed_coefficient=1"],
+        threads=1,
+    )
+    summary = result.summary
+    assert summary["status"] == "unstable" and summary["steps"] == 0
+    assert summary["stability"]["diagnosis"]["check"] == "initial density beyond the limit"
+    assert (tmp_path / "run" / "snapshots" / "particles_000000.vtu").exists()
+
+
+@pytest.mark.parametrize(
+    ("overrides", "suggested", "not_suggested"),
+    [
+        ([], [], ["density treatment", "delta-SPH"]),  # the tank has delta-SPH already
+        (['numerics.density_treatment={kind="none"}'], ["a density treatment"], []),
+        (['numerics.density_treatment={kind="shepard"}'], ["delta-SPH"], ["a density treatment"]),
+    ],
+)
+def test_density_advice_fits_the_case(cases_dir, overrides, suggested, not_suggested) -> None:
+    model, monitor = _monitor_of(cases_dir, *overrides)
+    model.particles.rho[fluid_index(model)] = 2.0 * model.physics.eos.rho0
+    with pytest.raises(Unstable) as caught:
+        monitor.check(model, 1.0)
+    advice = caught.value.diagnosis.advice
+    assert "fluid.sound_speed_coefficient (now 20)" in advice
+    assert all(text in advice for text in suggested), advice
+    assert not any(text in advice for text in not_suggested), advice
+    assert caught.value.diagnosis.kinds[0] == "fluid"
+
+
+def test_viscosity_advice_fits_the_case(cases_dir) -> None:
+    monitors = {
+        kind: _monitor_of(cases_dir, f"viscosity={value}")[1]
+        for kind, value in (
+            ("artificial", '{kind="artificial",alpha=0.05}'),
+            ("none", '{kind="none"}'),
+            ("laminar", '{kind="laminar"}'),
+        )
+    }
+    assert monitors["artificial"]._advice_viscosity() == "a larger viscosity.alpha (now 0.05)"
+    assert monitors["none"]._advice_viscosity() == "viscosity (viscosity.kind)"
+    assert "artificial viscosity" in monitors["laminar"]._advice_viscosity()
+
+
 def test_checkpoint_round_trip(tmp_path) -> None:
     saved = Checkpoint(
         t=0.125,
