@@ -73,10 +73,19 @@ def validate(
     case_path: Annotated[Path, typer.Argument(metavar="CASE", help="TOML case file.")],
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
     overrides: SetOption = None,
+    calibrate: Annotated[
+        bool,
+        typer.Option(
+            help="Time a few steps of the case now for the wall-time estimate (compiles "
+            "first), instead of the speed of the runs recorded on this machine."
+        ),
+    ] = False,
 ) -> None:
-    """Validate a case, build its particles and report counts, h, c0 and the step estimate."""
+    """Validate a case, build its particles and report counts, h, c0, the step estimate and a
+    wall-time estimate measured on this machine."""
     setup = _load_setup(case_path, overrides)
     info = setup.describe()
+    info["wall_time_estimate"] = _wall_time_estimate(setup, info, calibrate)
     if as_json:
         sys.stdout.write(json.dumps(info) + "\n")
         return
@@ -97,12 +106,45 @@ def validate(
         table.add_row("paddle stroke S (m)", f"{info['paddle_stroke']:.4g}")
     table.add_row("dt estimate (s)", f"{info['dt_estimate']:.3g}")
     table.add_row("steps estimate", f"{info['steps_estimate']:,} for {info['duration']:g} s")
+    table.add_row("wall time estimate", escape(_estimate_text(info["wall_time_estimate"])))
     waves = info["waves"]
     if waves is not None:
         for k, fact in enumerate(waves["facts"]):
             table.add_row("wave at the paddle" if k == 0 else "", escape(fact))
     out.print(table)
     _print_wave_warnings(info)
+
+
+def _wall_time_estimate(setup, info: dict, calibrate: bool) -> dict | None:
+    from sphflume import throughput
+    from sphflume.threads import default_threads
+
+    particles, steps = info["particles"]["total"], info["steps_estimate"]
+    threads = default_threads(particles)
+    if calibrate:
+        import numba
+
+        numba.set_num_threads(threads)
+        return throughput.calibrate(setup, steps, threads).as_dict()
+    integrator = setup.case.numerics.integrator
+    estimate = throughput.from_records(particles, steps, integrator, threads)
+    return None if estimate is None else estimate.as_dict()
+
+
+def _estimate_text(estimate: dict | None) -> str:
+    if estimate is None:
+        return (
+            "none yet: no run of this integrator recorded on this machine (every completed "
+            "run records its speed; --calibrate times a few steps of this case now)"
+        )
+    seconds = estimate["seconds"]
+    size = f"{seconds / 3600:.1f} h" if seconds > 5400 else f"{seconds / 60:.0f} min"
+    if seconds < 120:
+        size = f"{seconds:.0f} s"
+    rate = estimate["particle_steps_per_s"] / 1e6
+    return (
+        f"about {size} for the steps estimate at {rate:.2f} M particle-steps/s: {estimate['basis']}"
+    )
 
 
 def _print_wave_warnings(info: dict) -> None:

@@ -55,6 +55,7 @@ from sphflume.threads import (
     scheduled,
     usable_cores,
 )
+from sphflume.throughput import record_run
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import land_on, stable_timestep
 
@@ -558,6 +559,7 @@ def run_setup(
     data["console_output_lost"] = getattr(console.file, "lost", None) if console else None
     data["stability"]["diagnosis"] = diagnosis
     write_json(out_dir / "summary.json", data)
+    record_run(data, case.numerics.integrator)  # for validate's wall-time estimates
     if console is not None:
         _print_summary(console, data)
     return RunSummary(data, exit_code, out_dir, model)

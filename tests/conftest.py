@@ -2,9 +2,15 @@
 
 from __future__ import annotations
 
+import os
+import tempfile
 from pathlib import Path
 
 import pytest
+
+# the runs of the tests must not enter the user's record of this machine's speed (and the
+# estimate tests start from an empty one); subprocesses inherit it
+os.environ["SPHFLUME_THROUGHPUT_FILE"] = str(Path(tempfile.mkdtemp()) / "throughput.json")
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = ROOT / "cases"
