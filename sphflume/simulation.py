@@ -19,6 +19,7 @@ import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
+from sphflume import __version__
 from sphflume.build import Setup, domain_box, initial_particles, make_physics
 from sphflume.case.schema import ShepardFilter
 from sphflume.checkpoint import (
@@ -33,9 +34,10 @@ from sphflume.checkpoint import (
 )
 from sphflume.diagnostics.recorder import Recorder
 from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED
+from sphflume.output.paraview_state import write_paraview_state
 from sphflume.output.progress_log import progress_log
 from sphflume.output.summary import write_json
-from sphflume.output.vtu import PvdCollection
+from sphflume.output.vtu import PARTICLE_KINDS, PvdCollection
 from sphflume.physics.walls import DynamicWalls, wall_reach2
 from sphflume.sph.kernels import support_radius
 from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
@@ -382,6 +384,15 @@ class Simulation:
             self._resume()
         else:
             self.snapshots = PvdCollection(out_dir, overwrite=overwrite)
+            write_paraview_state(
+                out_dir,
+                case=case.case.name,
+                version=__version__,
+                box=self.box,
+                h=setup.h,
+                kernel=case.numerics.kernel,
+                kinds=PARTICLE_KINDS,
+            )
             self.fluid_mass0 = float(model.particles.m[model.particles.kind == FLUID].sum())
             self.monitor.record_start(model)
             self.sample()
@@ -413,7 +424,20 @@ class Simulation:
 
     def snapshot(self) -> None:
         p = self.model.particles
-        self.snapshots.add(self.t, p.x, p.z, p.u, p.w, self.pressures(), p.rho, p.kind)
+        # mass and h: what ParaView's SPH interpolators need besides the density
+        smoothing = np.full(p.x.size, self.setup.h)
+        self.snapshots.add(
+            self.t,
+            p.x,
+            p.z,
+            p.u,
+            p.w,
+            self.pressures(),
+            p.rho,
+            p.kind,
+            {"mass": p.m, "smoothing_length": smoothing},
+            extra_units={"mass": "kg/m", "smoothing_length": "m"},
+        )
         self.recorder.flush()
 
     def sample(self) -> None:
