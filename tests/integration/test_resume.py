@@ -36,11 +36,22 @@ def run_cli(case: Path, out: Path, *extra: str) -> subprocess.CompletedProcess:
     )
 
 
+def as_from_a_terminal() -> None:
+    """A child's signal dispositions as a terminal gives them: a suite started in the
+    background (``nohup``, ``&``) has SIGHUP or SIGINT ignored, and children inherit that."""
+    for signum in (signal.SIGINT, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 def start_and_signal(case: Path, out: Path, signum: int, when, *extra: str) -> int:
     """Start a run, wait until ``when(out)`` holds, send ``signum``; the exit code."""
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     process = subprocess.Popen(
-        command(case, out, *extra), env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        command(case, out, *extra),
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        preexec_fn=as_from_a_terminal,
     )
     deadline = time.monotonic() + 300
     while not when(out) and process.poll() is None and time.monotonic() < deadline:

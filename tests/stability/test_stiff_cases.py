@@ -81,6 +81,7 @@ def test_paddle_stroke_longer_than_the_flat_bed_is_refused(tmp_path, cases_dir) 
     case = tomllib.loads((cases_dir / "saville" / "config1.toml").read_text())
     del case["wavemaker"]["wave_height"]
     case["wavemaker"]["stroke"] = 5.0  # S/2 = 2.5 m forward; the beach starts 2.1 m away
+    case["wavemaker"]["period"] = 15.0  # a long wave, so that this stroke makes H = 1.2 m < d
     path = tmp_path / "long_stroke.toml"
     path.write_text(tomli_w.dumps(case))
     command = [sys.executable, "-m", "sphflume", "run", str(path), "--out", str(tmp_path / "o")]

@@ -14,8 +14,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from pydantic import ValidationError
 
 from sphflume.build import build_setup
 from sphflume.case.io import read_case, validate_case
@@ -384,7 +385,10 @@ def polyline_flumes(draw: st.DrawFn) -> tuple[Flume, float]:
     xs[-1] = max(xs[-1], 0.5)
     points = [(float(a), float(b)) for a, b in zip(xs, zs, strict=True)]
     d = draw(st.floats(0.3, 1.5))
-    shape = PolylineShape(kind="polyline", points=points)
+    try:
+        shape = PolylineShape(kind="polyline", points=points)
+    except ValidationError:  # a repeated point or a fold: refused, so not a flume
+        assume(False)
     return Flume(water_depth=d, wall_height=3.0, shape=shape), d / draw(st.integers(4, 10))
 
 
