@@ -60,7 +60,7 @@ DEEP_JET = 0.8
 # by scripts/saville_diagnosis.py)
 FINISHED = ("completed", "unstable", "interrupted")
 # the runs set beside DualSPHysics's in section 1 (with snapshots at the same instants)
-COMPARED = ("defaults", "leapfrog", "dsph_a", "dsph_b", "seed")
+COMPARED = ("defaults", "defaults_rerun", "leapfrog", "dsph_a", "dsph_b", "seed")
 COMMON_TIME = 25.0  # every run so far reached it: the overtopped volume then is comparable
 BEACH_SLOPE, FACE_SLOPE = 0.1, 1.0 / 3.0
 
