@@ -564,7 +564,12 @@ def page_text(records: list[dict[str, Any]]) -> str:
         "initial lattice, whose first row is dx/2 from the line), median over bins of 2 dx along "
         "the wall and, under flow, over the snapshots from the first wave at the toe on.",
         "",
-        *gap_table(groups.get("sweep", []) + groups.get("dsph", []) + groups.get("seed", [])),
+        *gap_table(
+            groups.get("sweep", [])
+            + groups.get("rerun", [])
+            + groups.get("dsph", [])
+            + groups.get("seed", [])
+        ),
         "",
         "## 4. Physics against empirical laws",
         "",
