@@ -356,13 +356,15 @@ def comparison_table(records: list[dict[str, Any]]) -> list[str]:
     lines = [
         "| run | Q* (own window: waves) | Q* over t = 14.75-33.83 s | volume landward at the end "
         "(m^2/m) | overtopped volume per event 1-5 (m^2/m) | H at x = 7.0, periods 1-7 | "
-        "H at the toe, periods 1-7 | deepest water on the crest, periods 1-7 |",
-        "|---|---|---|---|---|---|---|---|",
+        "H at the toe, periods 1-7 | deepest water on the crest, periods 1-7 | run-up: highest "
+        "wetted point on the face above still water, waves 1-7 (m; capped near the crest at "
+        "Rc = 0.5 m plus the wall gap) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, d in DUALSPHYSICS.items():
         lines.append(
             f"| {name} | - | {d['q_star_fixed']:.4f} | {d['volume_end']:.2f} | "
-            f"{_row(d['events'])} | {_row(d['h_offshore'])} | {_row(d['h_toe'])} | - |"
+            f"{_row(d['events'])} | {_row(d['h_offshore'])} | {_row(d['h_toe'])} | - | - |"
         )
     for r in records:
         window = r.get("window") or {}
@@ -370,7 +372,7 @@ def comparison_table(records: list[dict[str, Any]]) -> list[str]:
         lines.append(
             f"| {_label(r)} | {_f(r['q_star'], '.4f')}{waves} | {_f(r['q_star_fixed'], '.4f')} | "
             f"{r['volume_end']:.2f} | {_row(r['events'][:5])} | {_row(r['h_offshore'])} | "
-            f"{_row(r['h_toe'])} | {_row(r.get('crest_depth', []))} |"
+            f"{_row(r['h_toe'])} | {_row(r.get('crest_depth', []))} | {_row(r['runup'])} |"
         )
     return lines
 
