@@ -483,11 +483,20 @@ def reanalyse(
     run_dirs: Annotated[
         list[Path], typer.Argument(metavar="DIR...", help="Output folders of finished runs.")
     ],
+    waves: Annotated[
+        str | None,
+        typer.Option(
+            help="The window of waves FIRST-LAST (e.g. 2-20) instead of the case's "
+            "overtopping.first_wave and last_wave."
+        ),
+    ] = None,
 ) -> None:
-    """Recompute summary.json's overtopping window and Q* from the run's CSV series with this
-    version's analysis (no rerun); the previous values are kept in the summary."""
+    """Recompute summary.json's overtopping window, Q* and per-wave volumes from the run's CSV
+    series with this version's analysis (no rerun); the previous values are kept in the
+    summary."""
     from sphflume.diagnostics import reanalysis
 
+    window = _wave_window(waves) if waves is not None else None
     failed = False
     for run_dir in run_dirs:
         problem = folder_problem(run_dir, create=False)
@@ -496,7 +505,7 @@ def reanalyse(
             failed = True
             continue
         try:
-            result = reanalysis.reanalyse(run_dir)
+            result = reanalysis.reanalyse(run_dir, window)
         except reanalysis.ReanalysisError as error:
             err.print(f"error: {error}", markup=False, highlight=False, soft_wrap=True)
             failed = True
@@ -517,6 +526,15 @@ def reanalyse(
             )
     if failed:
         raise typer.Exit(EXIT_INVALID_CASE)
+
+
+def _wave_window(text: str) -> tuple[int, int]:
+    first, sep, last = text.partition("-")
+    if sep and first.strip().isdigit() and last.strip().isdigit():
+        window = (int(first), int(last))
+        if 1 <= window[0] < window[1]:
+            return window
+    _fail_usage(f"--waves {text!r}: give FIRST-LAST with 1 <= FIRST < LAST, e.g. 2-20")
 
 
 def _q_text(q_star: float | None) -> str:

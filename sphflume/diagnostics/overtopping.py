@@ -8,7 +8,7 @@ kept by particle id, so a crossing between two samples is counted once and a ret
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -152,6 +152,7 @@ class OvertoppingResult:
     convention: str
     message: str
     event_volumes_m2: list[float]
+    wave_starts_s: list[float] = field(default_factory=list)  # the waves counted, at the toe
 
 
 def mean_overtopping(
@@ -178,9 +179,40 @@ def mean_overtopping(
             f"the run is too short for the window: {len(starts)} waves reached the "
             f"structure, the window needs {last_wave}"
         )
-        return OvertoppingResult(None, None, None, None, len(starts), convention, message, events)
+        return OvertoppingResult(
+            None, None, None, None, len(starts), convention, message, events, starts
+        )
     t0, t1 = starts[first_wave - 1], starts[last_wave - 1]
     v0, v1 = np.interp([t0, t1], t, volume)
     q = float((v1 - v0) / (t1 - t0))
     q_star = q / (wave_height * math.sqrt(g * wave_height))
-    return OvertoppingResult(t0, t1, q, q_star, len(starts), convention, "", events)
+    return OvertoppingResult(t0, t1, q, q_star, len(starts), convention, "", events, starts)
+
+
+def per_wave_volumes(
+    t: np.ndarray, volume: np.ndarray, starts: list[float]
+) -> list[tuple[float, float, float, bool]]:
+    """(start, end, overtopped volume, complete) of each wave counted at the structure: from
+    its start to the next one's; the last runs to the end of the series and is incomplete."""
+    ends = [*starts[1:], float(t[-1])]
+    at_start, at_end = np.interp(starts, t, volume), np.interp(ends, t, volume)
+    return [
+        (float(a), float(b), float(v1 - v0), k + 1 < len(starts))
+        for k, (a, b, v0, v1) in enumerate(zip(starts, ends, at_start, at_end, strict=True))
+    ]
+
+
+def gauge_wave_heights(
+    t: np.ndarray, eta: np.ndarray, wave_height: float, period: float
+) -> list[float]:
+    """Height (max - min of eta) of each wave at a gauge, wave n from its n-th start
+    (:func:`wave_starts`) to the next; the last only if a period of it was sampled."""
+    starts = wave_starts(t, eta, wave_height, period)
+    ends = starts[1:]
+    if starts and t[-1] - starts[-1] >= period:
+        ends.append(starts[-1] + period)
+    heights = []
+    for a, b in zip(starts, ends, strict=False):
+        inside = (t >= a) & (t < b) & np.isfinite(eta)
+        heights.append(float(eta[inside].max() - eta[inside].min()) if inside.any() else math.nan)
+    return heights

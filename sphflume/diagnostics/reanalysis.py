@@ -15,7 +15,7 @@ from pathlib import Path
 from sphflume import __version__
 from sphflume.build import build_setup
 from sphflume.case.io import CaseError, validate_case
-from sphflume.diagnostics.recorder import overtopping_block
+from sphflume.diagnostics.recorder import gauge_columns, overtopping_block
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
 
@@ -36,9 +36,11 @@ class Reanalysis:
     warning: str | None = None
 
 
-def reanalyse(folder: str | Path) -> Reanalysis:
+def reanalyse(folder: str | Path, waves: tuple[int, int] | None = None) -> Reanalysis:
     """Rewrite ``folder/summary.json``'s overtopping block from the run's series with this
-    version's analysis; the previous Q* and window are kept under ``overtopping.reanalysed``."""
+    version's analysis; the previous Q* and window are kept under ``overtopping.reanalysed``.
+    ``waves`` = (first, last) sets the window instead of the case's
+    ``overtopping.first_wave`` and ``last_wave``."""
     folder = Path(folder)
     summary = _read_summary(folder)
     source = str(folder / "summary.json")
@@ -52,14 +54,11 @@ def reanalyse(folder: str | Path) -> Reanalysis:
     line = CsvSeries.load(line_path).to_array()
     if line.size == 0:
         raise ReanalysisError(f"{line_path} holds no samples")
-    toe = None
     gauges_path = folder / "gauges.csv"
-    if gauges_path.exists():
-        gauges = CsvSeries.load(gauges_path)
-        if "toe" in gauges.columns:
-            toe = gauges.column("toe")
+    gauges = CsvSeries.load(gauges_path) if gauges_path.exists() else None
+    toe, offshore = gauge_columns(gauges)
     previous = summary.get("overtopping") or {}
-    block = overtopping_block(setup, line, toe)
+    block = overtopping_block(setup, line, toe, offshore, waves)
     warning = _unfinished(summary, float(line[-1, 0]))
     block["reanalysed"] = {
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),

@@ -10,7 +10,13 @@ import numpy as np
 
 from sphflume.build import Setup
 from sphflume.case.schema import BeachStructureShape, NoWavemaker, PistonWavemaker
-from sphflume.diagnostics.overtopping import OvertoppingLine, eurotop_2018, mean_overtopping
+from sphflume.diagnostics.overtopping import (
+    OvertoppingLine,
+    eurotop_2018,
+    gauge_wave_heights,
+    mean_overtopping,
+    per_wave_volumes,
+)
 from sphflume.diagnostics.probes import PressureProbes, WaveGauges
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
@@ -135,17 +141,41 @@ class Recorder:
         """The ``overtopping`` block of summary.json (None when the case has no line)."""
         if self.line_series is None or len(self.line_series) == 0:
             return None
-        toe = None
-        if self.gauge_series is not None and "toe" in self.gauge_series.columns:
-            toe = self.gauge_series.column("toe")
-        return overtopping_block(self.setup, self.line_series.to_array(), toe)
+        toe, offshore = gauge_columns(self.gauge_series)
+        return overtopping_block(self.setup, self.line_series.to_array(), toe, offshore)
 
 
-def overtopping_block(setup: Setup, line: np.ndarray, toe: np.ndarray | None) -> dict[str, Any]:
+def gauge_columns(
+    gauges: CsvSeries | None,
+) -> tuple[np.ndarray | None, tuple[np.ndarray, np.ndarray] | None]:
+    """The ``toe`` gauge's elevation and the ``offshore`` gauge's (t, elevation), where the
+    case has them."""
+    if gauges is None:
+        return None, None
+    toe = gauges.column(TOE_GAUGE) if TOE_GAUGE in gauges.columns else None
+    offshore = None
+    if OFFSHORE_GAUGE in gauges.columns:
+        offshore = (gauges.column("t"), gauges.column(OFFSHORE_GAUGE))
+    return toe, offshore
+
+
+TOE_GAUGE, OFFSHORE_GAUGE = "toe", "offshore"
+
+
+def overtopping_block(
+    setup: Setup,
+    line: np.ndarray,
+    toe: np.ndarray | None,
+    offshore: tuple[np.ndarray, np.ndarray] | None = None,
+    waves: tuple[int, int] | None = None,
+) -> dict[str, Any]:
     """The ``overtopping`` block of summary.json from the overtopping line's series (rows of
-    t, volume, ...) and the ``toe`` gauge's elevation at the same times (None without one)."""
+    t, volume, ...), the ``toe`` gauge's elevation at the same times (None without one) and
+    the ``offshore`` gauge's (t, elevation) for the height of each wave; ``waves`` =
+    (first, last) replaces the case's window."""
     case = setup.case
     wave_height, period = wave_parameters(setup)
+    first_wave, last_wave = waves or (case.overtopping.first_wave, case.overtopping.last_wave)
     t, volume = line[:, 0], line[:, 1]
     block: dict[str, Any] = {
         "line_x_m": setup.overtopping_x,
@@ -162,14 +192,14 @@ def overtopping_block(setup: Setup, line: np.ndarray, toe: np.ndarray | None) ->
         toe_eta=toe,
         wave_height=wave_height,
         period=period,
-        first_wave=case.overtopping.first_wave,
-        last_wave=case.overtopping.last_wave,
+        first_wave=first_wave,
+        last_wave=last_wave,
         g=setup.g,
     )
     block.update(
         window={
-            "first_wave": case.overtopping.first_wave,
-            "last_wave": case.overtopping.last_wave,
+            "first_wave": first_wave,
+            "last_wave": last_wave,
             "t_start_s": result.window_start_s,
             "t_end_s": result.window_end_s,
             "convention": result.convention,
@@ -179,7 +209,15 @@ def overtopping_block(setup: Setup, line: np.ndarray, toe: np.ndarray | None) ->
         q_star=result.q_star,
         event_volumes_m2=result.event_volumes_m2,
         message=result.message,
+        waves=_per_wave(t, volume, result.wave_starts_s, offshore, wave_height, period),
     )
+    if result.q_star is not None:
+        # the window holds waves first_wave .. last_wave - 1, whole
+        inside = [w["overtopped_volume_m2"] for w in block["waves"][first_wave - 1 : last_wave - 1]]
+        block["window"]["wave_volume_mean_m2"] = float(np.mean(inside))
+        block["window"]["wave_volume_std_m2"] = (
+            float(np.std(inside, ddof=1)) if len(inside) > 1 else None
+        )
     shape = case.flume.shape
     if isinstance(shape, BeachStructureShape):
         block["eurotop_2018_q_star"] = eurotop_2018(
@@ -192,6 +230,28 @@ def overtopping_block(setup: Setup, line: np.ndarray, toe: np.ndarray | None) ->
                 case.reference.value
             )
     return block
+
+
+def _per_wave(t, volume, starts, offshore, wave_height, period) -> list[dict[str, Any]]:
+    """Each wave counted at the structure: its times, its overtopped volume, and the height of
+    the wave of the same number at the offshore gauge (incident and reflected waves together
+    where the paddle does not absorb)."""
+    heights = gauge_wave_heights(*offshore, wave_height, period) if offshore else []
+    rows = []
+    for n, (start, end, overtopped, complete) in enumerate(
+        per_wave_volumes(t, volume, starts), start=1
+    ):
+        rows.append(
+            {
+                "wave": n,
+                "t_start_s": start,
+                "t_end_s": end,
+                "complete": complete,
+                "overtopped_volume_m2": overtopped,
+                "offshore_height_m": heights[n - 1] if n <= len(heights) else None,
+            }
+        )
+    return rows
 
 
 def wave_parameters(setup: Setup) -> tuple[float | None, float | None]:

@@ -41,7 +41,10 @@ def finished_run(tmp_path) -> Path:
     waves = np.maximum(t - ARRIVAL, 0.0) / PERIOD
     volume = DISCHARGE * PERIOD * (np.floor(waves) + np.clip((waves % 1.0 - 0.25) * 4, 0, 1))
     gauges = CsvSeries(folder / "gauges.csv", ["t", "offshore", "toe"], "elevation (m)")
-    gauges.extend(zip(t, 0.0 * t, eta, strict=True))
+    # the offshore gauge sees each wave 2 s before the toe, 0.9 H high
+    offshore = 0.45 * HEIGHT * np.sin(2 * np.pi * (t - ARRIVAL + 2.0) / PERIOD)
+    offshore *= t > ARRIVAL - 2.0
+    gauges.extend(zip(t, offshore, eta, strict=True))
     gauges.flush()
     line = CsvSeries(folder / "overtopping.csv", ["t", "volume_m2", "discharge_m2_s"], "m2")
     line.extend(zip(t, volume, 0.0 * t, strict=True))
@@ -77,6 +80,40 @@ def test_the_command_reports_each_folder_and_exits_2_on_a_bad_one(finished_run, 
     assert result.exit_code == EXIT_INVALID
     assert "Q* 0.5 -> 0.06386, window 9.70-14.50 s -> 9.73-28.65 s" in result.stdout
     assert "nothing does not exist" in result.stderr
+
+
+def test_each_wave_has_its_volume_and_offshore_height(finished_run) -> None:
+    reanalyse(finished_run)
+    block = json.loads((finished_run / "summary.json").read_text(encoding="utf-8"))["overtopping"]
+    waves = block["waves"]
+    assert [w["wave"] for w in waves] == list(range(1, 9))
+    assert all(w["complete"] for w in waves[:-1]) and not waves[-1]["complete"]
+    for w in waves[1:-1]:  # whole waves: the discharge times the period
+        assert w["overtopped_volume_m2"] == pytest.approx(DISCHARGE * PERIOD, rel=0.02)
+        assert w["t_end_s"] - w["t_start_s"] == pytest.approx(PERIOD, abs=0.03)
+    heights = [w["offshore_height_m"] for w in waves]
+    assert heights[1:6] == pytest.approx([0.9 * HEIGHT] * 5, rel=0.01)
+    window = block["window"]
+    assert window["wave_volume_mean_m2"] == pytest.approx(DISCHARGE * PERIOD, rel=0.02)
+    assert window["wave_volume_std_m2"] < 0.02 * DISCHARGE * PERIOD
+
+
+def test_the_window_of_waves_can_be_chosen(finished_run) -> None:
+    result = runner.invoke(app, ["reanalyse", str(finished_run), "--waves", "3-8"])
+    assert result.exit_code == 0, result.output
+    block = json.loads((finished_run / "summary.json").read_text(encoding="utf-8"))["overtopping"]
+    assert (block["window"]["first_wave"], block["window"]["last_wave"]) == (3, 8)
+    assert block["window"]["t_start_s"] == pytest.approx(ARRIVAL + 2 * PERIOD, abs=0.03)
+    assert block["q_star"] == pytest.approx(
+        DISCHARGE / (HEIGHT * math.sqrt(9.81 * HEIGHT)), rel=0.01
+    )
+    for bad in ("8-3", "0-4", "2", "a-b"):
+        refused = runner.invoke(app, ["reanalyse", str(finished_run), "--waves", bad])
+        assert refused.exit_code == EXIT_INVALID and "--waves" in refused.stderr
+    too_long = runner.invoke(app, ["reanalyse", str(finished_run), "--waves", "2-20"])
+    assert too_long.exit_code == 0  # the run is too short: said, no Q*
+    block = json.loads((finished_run / "summary.json").read_text(encoding="utf-8"))["overtopping"]
+    assert block["q_star"] is None and "too short" in block["message"]
 
 
 def test_an_unfinished_run_is_reanalysed_with_a_warning(finished_run) -> None:
