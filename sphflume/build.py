@@ -64,6 +64,7 @@ class Setup:
     H_ref: float
     motion: Any
     overtopping_x: float | None
+    drain_zone: tuple[float, float] | None  # (x beyond, z below) of a draining basin
 
     @property
     def dt_estimate(self) -> float:
@@ -160,6 +161,7 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
         H_ref=H_ref,
         motion=motion,
         overtopping_x=_overtopping_x(case, profile),
+        drain_zone=_drain_zone(case, profile, h),
     )
 
 
@@ -339,6 +341,16 @@ def _flat_length(profile: FlumeProfile) -> float:
     rises = np.flatnonzero(z != z[0])
     end = x[rises[0] - 1] if rises.size else x[-1]
     return float(end - x[0])
+
+
+def _drain_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, float] | None:
+    """Where a draining basin removes water: landward of the crest's back edge and more than
+    the kernel support 2h below the crest, out of reach of the water on the crest."""
+    shape = case.flume.shape
+    if not getattr(shape, "basin_drains", False):
+        return None
+    crest_z = profile.still_water_level + shape.crest_freeboard
+    return profile.crest_x + shape.crest_width, crest_z - 2.0 * h
 
 
 def _overtopping_x(case: Case, profile: FlumeProfile) -> float | None:

@@ -96,8 +96,11 @@ class Model:
         integrator: str,
         shepard_interval: int,
         bed_z: float,
+        drain_zone: tuple[float, float] | None = None,
     ):
         self.physics = physics
+        self.drain_zone = drain_zone
+        self.drained_volume, self.drained_particles = 0.0, 0
         self.box = box
         self.cfl = cfl
         scheme = INTEGRATORS[integrator]
@@ -143,10 +146,26 @@ class Model:
         particles.u[self.paddle] = self.motion.velocity(t, heights)
 
     def reorder(self) -> None:
-        """Retire the fluid that left the domain, then sort all arrays by cell so that
-        neighbours are near in memory."""
+        """Retire the fluid that left the domain, drain a draining basin, then sort all arrays
+        by cell so that neighbours are near in memory."""
         self._retire_lost()
-        self.select(cell_order(self.grid, self.particles.x, self.particles.z))
+        p = self.particles
+        if self.drain_zone is None:
+            self.select(cell_order(self.grid, p.x, p.z))
+            return
+        kept = self._drain_basin()
+        self.select(kept[cell_order(self.grid, p.x[kept], p.z[kept])])
+
+    def _drain_basin(self) -> np.ndarray:
+        """The particles that stay: fluid that has fallen into a draining basin is removed
+        and its volume counted (the overtopping line keeps it counted as overtopped)."""
+        p = self.particles
+        x_from, z_below = self.drain_zone
+        drained = (p.kind == FLUID) & (p.x > x_from) & (p.z < z_below)
+        if drained.any():
+            self.drained_volume += float(np.sum(p.m[drained] / p.rho[drained]))
+            self.drained_particles += int(np.count_nonzero(drained))
+        return np.flatnonzero(~drained)
 
     def _retire_lost(self) -> None:
         """Make every fluid particle outside the domain box ``RETIRED``: parked at rest below
@@ -180,6 +199,7 @@ class Model:
         """Every per-particle array, for a checkpoint."""
         arrays = {f"particle_{name}": a.copy() for name, a in self.particles._asdict().items()}
         arrays.update(ids=self.ids.copy(), rest_x=self.rest_x.copy(), height=self.height.copy())
+        arrays["drained"] = np.array([self.drained_volume, self.drained_particles])
         return arrays
 
     def restore(self, arrays: dict[str, np.ndarray], steps: int, force_evaluations: int) -> None:
@@ -188,6 +208,8 @@ class Model:
         self.particles = Particles(*(np.ascontiguousarray(arrays[f"particle_{f}"]) for f in fields))
         self.ids, self.rest_x = arrays["ids"].copy(), arrays["rest_x"].copy()
         self.height = arrays["height"].copy()
+        drained = arrays.get("drained", np.zeros(2))  # checkpoints before draining basins: none
+        self.drained_volume, self.drained_particles = float(drained[0]), int(drained[1])
         self.rates = allocate_rates(self.ids.size)
         self._refresh_derived()
         self.steps, self.force_evaluations = steps, force_evaluations
@@ -288,6 +310,7 @@ def make_model(setup: Setup) -> Model:
         integrator=numerics.integrator,
         shepard_interval=treatment.interval if isinstance(treatment, ShepardFilter) else 0,
         bed_z=float(setup.profile.bed[0, 1]),
+        drain_zone=setup.drain_zone,
     )
 
 
@@ -589,6 +612,19 @@ def run_setup(
     return RunSummary(data, exit_code, out_dir, model)
 
 
+def _drained(setup: Setup, model: Model) -> dict[str, Any]:
+    """What a draining basin removed, and the fall of the still-water level it implies (the
+    volume spread over the still-water surface seaward of the structure)."""
+    if setup.drain_zone is None:
+        return {}
+    x_lo, x_hi = setup.profile.water_x_range
+    return {
+        "drained_particles": model.drained_particles,
+        "drained_volume_m2": model.drained_volume,
+        "still_water_level_fall_m": model.drained_volume / (x_hi - x_lo),
+    }
+
+
 def _progress_info(t: float, dt: float, steps: int, wall: float) -> str:
     return f"t={t:.3f} s  dt={dt:.2e} s  {steps / max(wall, 1e-9):.0f} steps/s"
 
@@ -628,6 +664,7 @@ def _summary(
             "fluid_mass_in_domain_kg_per_m": float(
                 model.particles.m[fluid].sum() - model.particles.m[0] * lost.size
             ),
+            **_drained(setup, model),
         },
         "stability": sim.monitor.summary(),
         "resume": {"resumes": sim.resumes, "resumed_from_s": sim.resumed_from},

@@ -68,6 +68,12 @@ class BeachStructureShape(Section):
     basin_depth: PositiveFloat = Field(
         2.0, description="Depth of the basin floor below the crest (m)."
     )
+    basin_drains: bool = Field(
+        False,
+        description="Remove (and count) the water that has fallen into the basin, beyond the "
+        "crest's landward edge and more than 2h below the crest: the basin never fills or flows "
+        "back, for long runs; the overtopped volume still counts it.",
+    )
 
 
 class PolylineShape(Section):

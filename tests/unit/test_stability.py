@@ -268,3 +268,40 @@ def test_a_resume_may_change_duration_outputs_and_cfl_only() -> None:
     assert incompatible_keys(saved, longer) == []
     other = {"run": {"duration": 1.0}, "numerics": {"cfl": 0.2, "kernel": "quadratic"}}
     assert incompatible_keys(saved, other) == ["numerics.kernel"]
+
+
+def test_a_draining_basin_removes_and_counts_the_water_in_it(cases_dir) -> None:
+    """Fluid moved into the basin (beyond the crest, 2h below it) is removed at the next
+    re-sort, its volume counted; the overtopping line keeps it counted; a checkpoint keeps the
+    count; without the option nothing is removed."""
+    from sphflume.diagnostics.overtopping import OvertoppingLine
+
+    overrides = ["numerics.particle_spacing=0.1", "flume.shape.basin_drains=true"]
+    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", overrides)
+    x_from, z_below = setup.drain_zone
+    model = make_model(setup)
+    p = model.particles
+    line = OvertoppingLine(setup.overtopping_x, model.ids, p.x, p.kind)
+    fluid = np.flatnonzero(p.kind == FLUID)
+    moved = fluid[:7]
+    p.x[moved] = x_from + 0.5
+    p.z[moved] = z_below - 0.3
+    p.x[fluid[7]], p.z[fluid[7]] = x_from - 0.1, z_below - 0.3  # on the crest's side: stays
+    volume = float(np.sum(p.m[moved] / p.rho[moved]))
+    overtopped = volume + float(p.m[fluid[7]] / p.rho[fluid[7]])  # all eight crossed the line
+    assert line.sample(model.ids, p.x, p.kind, p.m, p.rho) == pytest.approx(overtopped)
+    n = p.x.size
+    moved_ids = set(model.ids[moved].tolist())
+    model.reorder()
+    assert model.particles.x.size == n - 7 and not moved_ids & set(model.ids.tolist())
+    assert model.drained_particles == 7 and model.drained_volume == pytest.approx(volume)
+    q = model.particles
+    assert line.sample(model.ids, q.x, q.kind, q.m, q.rho) == pytest.approx(overtopped)
+    restored = make_model(setup)
+    restored.restore(model.state(), model.steps, model.force_evaluations)
+    assert restored.drained_particles == 7 and restored.drained_volume == model.drained_volume
+    plain = make_model(sphflume.setup(cases_dir / "saville" / "config1.toml", overrides[:1]))
+    assert plain.drain_zone is None
+    plain.particles.x[moved], plain.particles.z[moved] = x_from + 0.5, z_below - 0.3
+    plain.reorder()
+    assert plain.particles.x.size == n and plain.drained_particles == 0
