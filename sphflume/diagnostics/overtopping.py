@@ -194,6 +194,8 @@ def per_wave_volumes(
 ) -> list[tuple[float, float, float, bool]]:
     """(start, end, overtopped volume, complete) of each wave counted at the structure: from
     its start to the next one's; the last runs to the end of the series and is incomplete."""
+    if not starts:
+        return []
     ends = [*starts[1:], float(t[-1])]
     at_start, at_end = np.interp(starts, t, volume), np.interp(ends, t, volume)
     return [

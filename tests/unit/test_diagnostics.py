@@ -212,3 +212,10 @@ def test_zero_crossing_statistics_of_a_sine() -> None:
     assert stats.height == pytest.approx(0.08, rel=1e-3)
     assert stats.period == pytest.approx(1.2, rel=1e-4)
     assert stats.waves == 15
+
+
+def test_per_wave_volumes_of_no_waves_is_empty() -> None:
+    from sphflume.diagnostics.overtopping import per_wave_volumes
+
+    t = np.linspace(0.0, 1.0, 11)
+    assert per_wave_volumes(t, 0.0 * t, []) == []
