@@ -403,6 +403,21 @@ def _ramped_sine(t: float, omega: float, phase: float, ramp_time: float) -> tupl
     return value, rate
 
 
+def _ramped_train(
+    t: float, omega: float, phase: float, ramp_time: float, stop_time: float
+) -> tuple[float, float]:
+    r"""Like :func:`_ramped_sine` for a train that ends: the envelope ramps up over the first
+    ``ramp_time`` and down over the last, reaching zero at ``stop_time``."""
+    up, up_rate = _scalar_ramp(t, ramp_time)
+    down, down_rate = _scalar_ramp(t - stop_time + ramp_time, ramp_time)
+    envelope = up * (1.0 - down)
+    envelope_rate = up_rate * (1.0 - down) - up * down_rate
+    angle = omega * t + phase
+    value = envelope * math.sin(angle)
+    rate = envelope_rate * math.sin(angle) + envelope * omega * math.cos(angle)
+    return value, rate
+
+
 @dataclass(frozen=True)
 class PistonMotion:
     r"""Rigid piston: :math:`x_p(t) = r(t)\,(S/2)\sin(\omega t + \phi)`, the same at every ``z``.
@@ -420,12 +435,16 @@ class PistonMotion:
         Duration of the start ramp [s], >= 0.
     phase : float, optional
         Phase :math:`\phi` [rad].
+    stop_time : float, optional
+        End of a finite wave train [s]: the motion ramps down over the last ``ramp_time`` and
+        is zero from then on (default: never).
     """
 
     stroke: float
     period: float
     ramp_time: float
     phase: float = 0.0
+    stop_time: float = math.inf
 
     def __post_init__(self) -> None:
         _require_non_negative("stroke", self.stroke)
@@ -433,20 +452,27 @@ class PistonMotion:
         _require_non_negative("ramp_time", self.ramp_time)
         if not math.isfinite(self.phase):
             raise ValueError(f"phase must be finite, got {self.phase!r}")
+        if not self.stop_time > 0.0:
+            raise ValueError(f"stop_time must be > 0, got {self.stop_time!r}")
 
     @property
     def omega(self) -> float:
         """Angular frequency :math:`2\\pi/T` [rad/s]."""
         return 2.0 * math.pi / self.period
 
+    def _signal(self, t: float) -> tuple[float, float]:
+        if self.stop_time == math.inf:
+            return _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        return _ramped_train(t, self.omega, self.phase, self.ramp_time, self.stop_time)
+
     def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
         """Displacement [m] at time ``t``, shaped like ``z`` (uniform over the paddle)."""
-        value, _ = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        value, _ = self._signal(t)
         return _like_z(np.float64(0.5 * self.stroke * value), z)
 
     def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
         """Velocity [m/s] at time ``t``, the time derivative of :meth:`displacement`."""
-        _, rate = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        _, rate = self._signal(t)
         return _like_z(np.float64(0.5 * self.stroke * rate), z)
 
 
@@ -525,6 +551,7 @@ def make_motion(
     ramp_time: float,
     phase: float = 0.0,
     g: float = G,
+    periods: float | None = None,
 ) -> PistonMotion | FlexiblePistonMotion | NoMotion:
     """Build a paddle motion law from case parameters.
 
@@ -548,6 +575,8 @@ def make_motion(
         Phase [rad].
     g : float, optional
         Gravitational acceleration [m/s^2].
+    periods : float, optional
+        Piston only: the length of a finite train in periods (default: endless).
 
     Returns
     -------
@@ -563,7 +592,10 @@ def make_motion(
             raise ValueError("piston: give exactly one of stroke or wave_height")
         if stroke is None:
             stroke = stroke_for_wave_height(wave_height, period, depth, g)
-        return PistonMotion(stroke=stroke, period=period, ramp_time=ramp_time, phase=phase)
+        stop_time = math.inf if periods is None else periods * period
+        return PistonMotion(
+            stroke=stroke, period=period, ramp_time=ramp_time, phase=phase, stop_time=stop_time
+        )
     if kind == "flexible_piston":
         if wave_height is None:
             raise ValueError("flexible_piston: wave_height is required")

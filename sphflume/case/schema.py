@@ -240,6 +240,11 @@ class PistonWavemaker(_PaddleWaves):
     wave_height: PositiveFloat | None = Field(
         None, description="Target wave height H (m); the stroke follows from Biesel's theory."
     )
+    periods: PositiveFloat | None = Field(
+        None,
+        description="Length of the wave train in periods, the last ramp_periods of them "
+        "ramping down; then the paddle stops (default: waves for the whole run).",
+    )
 
     @model_validator(mode="after")
     def _stroke_or_height(self) -> PistonWavemaker:

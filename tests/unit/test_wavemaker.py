@@ -337,3 +337,22 @@ def test_make_motion_flexible_and_none() -> None:
 def test_make_motion_errors(kind: str, kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         make_motion(kind, period=2.0, depth=0.7, ramp_time=4.0, **kwargs)
+
+
+# --------------------------------------------------------------------------------------------
+# a finite train
+# --------------------------------------------------------------------------------------------
+def test_a_train_stops_smoothly_at_its_end() -> None:
+    from sphflume.wavemaker import PistonMotion
+
+    endless = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2)
+    train = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2, stop_time=6.0)
+    for t in (0.3, 2.0, 3.1, 4.7):  # before the ramp down: the endless motion, exactly
+        assert train.displacement(t, 0.0) == endless.displacement(t, 0.0)
+        assert train.velocity(t, 0.0) == endless.velocity(t, 0.0)
+    for t in (6.0, 6.5, 30.0):
+        assert train.displacement(t, 0.0) == 0.0 and train.velocity(t, 0.0) == 0.0
+    eps = 1e-6
+    for t in (5.0, 5.5, 5.9):  # the velocity is the derivative through the ramp down
+        slope = (train.displacement(t + eps, 0.0) - train.displacement(t - eps, 0.0)) / (2 * eps)
+        assert train.velocity(t, 0.0) == pytest.approx(slope, abs=1e-7)
