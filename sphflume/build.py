@@ -371,6 +371,7 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
         period=wavemaker.period,
         depth=depth,
         ramp_time=wavemaker.ramp_periods * wavemaker.period,
+        **({"periods": wavemaker.periods} if wavemaker.kind == "piston" else {}),
     )
 
 

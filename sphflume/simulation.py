@@ -32,6 +32,7 @@ from sphflume.checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
+from sphflume.diagnostics.probes import WaveGauges
 from sphflume.diagnostics.recorder import Recorder
 from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED
 from sphflume.output.paraview_state import write_paraview_state
@@ -60,6 +61,7 @@ from sphflume.threads import (
 from sphflume.throughput import record_run
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import land_on, stable_timestep
+from sphflume.wavemaker import AbsorbingPiston, piston_height_to_stroke, wavenumber
 
 REORDER_INTERVAL = 50
 # Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
@@ -100,6 +102,8 @@ class Model:
     ):
         self.physics = physics
         self.drain_zone = drain_zone
+        # a wavemaker with state (active absorption) measures before each step
+        self.before_step = getattr(motion, "before_step", None)
         self.drained_volume, self.drained_particles = 0.0, 0
         self.box = box
         self.cfl = cfl
@@ -200,6 +204,8 @@ class Model:
         arrays = {f"particle_{name}": a.copy() for name, a in self.particles._asdict().items()}
         arrays.update(ids=self.ids.copy(), rest_x=self.rest_x.copy(), height=self.height.copy())
         arrays["drained"] = np.array([self.drained_volume, self.drained_particles])
+        if self.before_step is not None:
+            arrays["wavemaker"] = self.motion.state()
         return arrays
 
     def restore(self, arrays: dict[str, np.ndarray], steps: int, force_evaluations: int) -> None:
@@ -210,6 +216,8 @@ class Model:
         self.height = arrays["height"].copy()
         drained = arrays.get("drained", np.zeros(2))  # checkpoints before draining basins: none
         self.drained_volume, self.drained_particles = float(drained[0]), int(drained[1])
+        if self.before_step is not None:
+            self.motion.restore(arrays["wavemaker"])
         self.rates = allocate_rates(self.ids.size)
         self._refresh_derived()
         self.steps, self.force_evaluations = steps, force_evaluations
@@ -249,6 +257,8 @@ class Model:
     def advance(self, t: float, dt: float) -> None:
         """One step from t to t + dt, the rates at t having been evaluated."""
         p, predicted, scheme = self.particles, self.half, self.scheme
+        if self.before_step is not None:
+            self.before_step(p, t, dt)
         rho0 = self.physics.eos.rho0
         scheme.predict(p, self.rates, dt, self.evolves, rho0, predicted)
         self._place_paddle(predicted, t + scheme.evaluated_at * dt)
@@ -305,13 +315,50 @@ def make_model(setup: Setup) -> Model:
         make_physics(setup),
         initial_particles(setup),
         domain_box(setup),
-        setup.motion,
+        paddle_motion(setup),
         cfl=numerics.cfl,
         integrator=numerics.integrator,
         shepard_interval=treatment.interval if isinstance(treatment, ShepardFilter) else 0,
         bed_z=float(setup.profile.bed[0, 1]),
         drain_zone=setup.drain_zone,
     )
+
+
+def paddle_motion(setup: Setup) -> Any:
+    """The case's paddle motion; with active absorption a fresh absorbing piston (it has
+    state, so each model gets its own)."""
+    wavemaker = setup.case.wavemaker
+    if getattr(wavemaker, "absorption", "none") != "active":
+        return setup.motion
+    depth = setup.profile.water_depth_at(setup.profile.x_start)
+    k = wavenumber(wavemaker.period, depth)
+    omega = 2.0 * math.pi / wavemaker.period
+    kernel = make_physics(setup).kernel
+    support = support_radius(kernel)
+    gauge = WaveGauges(
+        ["paddle"],
+        [setup.profile.x_start],
+        [setup.profile.bed_level_at(setup.profile.x_start)],
+        setup.profile.wall_top,
+        setup.profile.still_water_level,
+        setup.dx,
+        kernel,
+        support,
+    )
+    return AbsorbingPiston(
+        target=setup.motion,
+        gain=omega / piston_height_to_stroke(k, depth),
+        celerity=omega / k,
+        # a water depth out: the kernel lies in the fluid alone, and the evanescent modes of
+        # the piston's near field have decayed (to about 6 % at kd = 1.3)
+        gauge_offset=max(depth, support + setup.dx),
+        face_x=setup.profile.x_start,
+        measure=gauge.at,
+        drift_time=ABSORPTION_DRIFT_PERIODS * wavemaker.period,
+    )
+
+
+ABSORPTION_DRIFT_PERIODS = 10  # the drift correction's time scale, in wave periods
 
 
 def warm_up(setup: Setup) -> float:
@@ -392,7 +439,7 @@ class Simulation:
         case = setup.case
         self.model = make_model(setup)
         self.box = domain_box(setup)
-        self.monitor = make_monitor(setup, self.box)
+        self.monitor = make_monitor(setup, self.box, self.model.motion)
         output = case.output
         self.snapshot_times = Every(output.snapshot_interval)
         self.probe_times = Every(output.probe_interval)

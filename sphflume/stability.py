@@ -361,8 +361,9 @@ def _energy_growth(monitor: Monitor, model: Any, t: float) -> None:
         )
 
 
-def make_monitor(setup: Any, box: tuple[float, float, float, float]) -> Monitor:
-    """The monitor with the checks this case needs."""
+def make_monitor(setup: Any, box: tuple[float, float, float, float], motion: Any = None) -> Monitor:
+    """The monitor with the checks this case needs; ``motion`` is the paddle's as the model
+    moves it (default: the case's)."""
     case = setup.case
     scene = Scene(
         box=box,
@@ -374,7 +375,7 @@ def make_monitor(setup: Any, box: tuple[float, float, float, float]) -> Monitor:
         rho0=case.fluid.density,
         g=setup.g,
         depth=setup.H_ref,
-        motion=setup.motion,
+        motion=setup.motion if motion is None else motion,
         closed=isinstance(case.wavemaker, NoWavemaker),
         cfl=case.numerics.cfl,
         sound_speed_coefficient=case.fluid.sound_speed_coefficient,

@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "AbsorbingPiston",
     "FlexiblePistonMotion",
     "NoMotion",
     "PaddleMotion",
@@ -403,6 +404,21 @@ def _ramped_sine(t: float, omega: float, phase: float, ramp_time: float) -> tupl
     return value, rate
 
 
+def _ramped_train(
+    t: float, omega: float, phase: float, ramp_time: float, stop_time: float
+) -> tuple[float, float]:
+    r"""Like :func:`_ramped_sine` for a train that ends: the envelope ramps up over the first
+    ``ramp_time`` and down over the last, reaching zero at ``stop_time``."""
+    up, up_rate = _scalar_ramp(t, ramp_time)
+    down, down_rate = _scalar_ramp(t - stop_time + ramp_time, ramp_time)
+    envelope = up * (1.0 - down)
+    envelope_rate = up_rate * (1.0 - down) - up * down_rate
+    angle = omega * t + phase
+    value = envelope * math.sin(angle)
+    rate = envelope_rate * math.sin(angle) + envelope * omega * math.cos(angle)
+    return value, rate
+
+
 @dataclass(frozen=True)
 class PistonMotion:
     r"""Rigid piston: :math:`x_p(t) = r(t)\,(S/2)\sin(\omega t + \phi)`, the same at every ``z``.
@@ -420,12 +436,16 @@ class PistonMotion:
         Duration of the start ramp [s], >= 0.
     phase : float, optional
         Phase :math:`\phi` [rad].
+    stop_time : float, optional
+        End of a finite wave train [s]: the motion ramps down over the last ``ramp_time`` and
+        is zero from then on (default: never).
     """
 
     stroke: float
     period: float
     ramp_time: float
     phase: float = 0.0
+    stop_time: float = math.inf
 
     def __post_init__(self) -> None:
         _require_non_negative("stroke", self.stroke)
@@ -433,20 +453,27 @@ class PistonMotion:
         _require_non_negative("ramp_time", self.ramp_time)
         if not math.isfinite(self.phase):
             raise ValueError(f"phase must be finite, got {self.phase!r}")
+        if not self.stop_time > 0.0:
+            raise ValueError(f"stop_time must be > 0, got {self.stop_time!r}")
 
     @property
     def omega(self) -> float:
         """Angular frequency :math:`2\\pi/T` [rad/s]."""
         return 2.0 * math.pi / self.period
 
+    def _signal(self, t: float) -> tuple[float, float]:
+        if self.stop_time == math.inf:
+            return _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        return _ramped_train(t, self.omega, self.phase, self.ramp_time, self.stop_time)
+
     def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
         """Displacement [m] at time ``t``, shaped like ``z`` (uniform over the paddle)."""
-        value, _ = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        value, _ = self._signal(t)
         return _like_z(np.float64(0.5 * self.stroke * value), z)
 
     def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
         """Velocity [m/s] at time ``t``, the time derivative of :meth:`displacement`."""
-        _, rate = _ramped_sine(t, self.omega, self.phase, self.ramp_time)
+        _, rate = self._signal(t)
         return _like_z(np.float64(0.5 * self.stroke * rate), z)
 
 
@@ -525,6 +552,7 @@ def make_motion(
     ramp_time: float,
     phase: float = 0.0,
     g: float = G,
+    periods: float | None = None,
 ) -> PistonMotion | FlexiblePistonMotion | NoMotion:
     """Build a paddle motion law from case parameters.
 
@@ -548,6 +576,8 @@ def make_motion(
         Phase [rad].
     g : float, optional
         Gravitational acceleration [m/s^2].
+    periods : float, optional
+        Piston only: the length of a finite train in periods (default: endless).
 
     Returns
     -------
@@ -563,7 +593,10 @@ def make_motion(
             raise ValueError("piston: give exactly one of stroke or wave_height")
         if stroke is None:
             stroke = stroke_for_wave_height(wave_height, period, depth, g)
-        return PistonMotion(stroke=stroke, period=period, ramp_time=ramp_time, phase=phase)
+        stop_time = math.inf if periods is None else periods * period
+        return PistonMotion(
+            stroke=stroke, period=period, ramp_time=ramp_time, phase=phase, stop_time=stop_time
+        )
     if kind == "flexible_piston":
         if wave_height is None:
             raise ValueError("flexible_piston: wave_height is required")
@@ -580,3 +613,112 @@ def make_motion(
     if kind == "none":
         return NoMotion()
     raise ValueError(f"unknown wavemaker kind {kind!r}; known: {', '.join(MOTION_KINDS)}")
+
+
+# --------------------------------------------------------------------------------------------
+# active absorption
+# --------------------------------------------------------------------------------------------
+@dataclass
+class AbsorbingPiston:
+    r"""A piston that makes its target wave and absorbs the waves that come back to it.
+
+    First-order active absorption (Schäffer & Klopman 2000, their shallow-water form): the
+    paddle velocity is the target's plus :math:`u_c = -G\,\eta_R`, with :math:`\eta_R` the
+    reflected wave arriving at the paddle and :math:`G` the transfer from paddle velocity to
+    wave elevation of the generated frequency, :math:`G = \omega / (H/S)` with Biesel's
+    :math:`H/S` (:func:`piston_height_to_stroke`); in shallow water :math:`H/S \to kd` and
+    :math:`G \to \sqrt{g/d}`. For other frequencies the gain is that of the wave's own period,
+    so a reflected wave of another period is absorbed only in part.
+
+    :math:`\eta_R` comes from a gauge at ``gauge_offset`` in front of the moving face (where the
+    kernel sees fluid only): what it reads, less the target wave and the wave the correction
+    itself sends out, both delayed by the travel time ``s/c`` from the face, is the incoming
+    wave, which reaches the face ``s/c`` later, so the correction applies it then (a delay
+    line, no prediction). The measurement is the state at the start of each step (a lag of one
+    time step). The incoming wave is taken less its running mean over one period (an
+    exponential mean): a gauge's constant bias (an SPH free surface reads a few mm off) or a
+    slow change of the water level would otherwise make the paddle creep. A drift term
+    :math:`-X_c/\tau` keeps the mean paddle position bounded.
+
+    Parameters
+    ----------
+    target : PistonMotion
+        The motion that makes the target wave.
+    gain : float
+        :math:`G` [1/s].
+    celerity : float
+        Phase speed :math:`c = \omega/k` [m/s] of the generated wave.
+    gauge_offset : float
+        Distance of the gauge in front of the paddle face [m].
+    face_x : float
+        Rest position of the paddle face [m].
+    measure : callable
+        ``measure(particles, x0)``: the free-surface elevation at ``x0`` [m], NaN where dry.
+    drift_time : float
+        :math:`\tau` [s] of the drift correction.
+    """
+
+    target: PistonMotion
+    gain: float
+    celerity: float
+    gauge_offset: float
+    face_x: float
+    measure: object
+    drift_time: float
+    offset: float = 0.0  # X_c at t0
+    offset_rate: float = 0.0  # u_c, constant over the step from t0
+    t0: float = 0.0
+    mean: float = 0.0  # running mean of the incoming wave as measured
+    history: list = field(default_factory=list)  # (t, reading less target, u_c)
+
+    @property
+    def delay(self) -> float:
+        return self.gauge_offset / self.celerity
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Target displacement plus the absorption's offset [m]."""
+        return self.target.displacement(t, z) + (self.offset + self.offset_rate * (t - self.t0))
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        return self.target.velocity(t, z) + self.offset_rate
+
+    def target_elevation(self, t: float) -> float:
+        """The target wave at the gauge: the elevation the target velocity makes, ``s/c``
+        after it left the face."""
+        return float(self.target.velocity(t - self.delay, 0.0)) / self.gain
+
+    def before_step(self, particles, t: float, dt: float) -> None:
+        """Measure, and set the correction for the step from t."""
+        face = self.face_x + float(self.displacement(t, 0.0))
+        reading = float(self.measure(particles, face + self.gauge_offset))
+        # what the gauge sees less the waves the paddle sent out (the target's and the
+        # correction's own) is the incoming wave; a dry gauge (a trough) tells nothing
+        outgoing = self.target_elevation(t) + self._at(t - self.delay, 2) / self.gain
+        incoming_here = reading - outgoing if math.isfinite(reading) else self.mean
+        self.mean += (incoming_here - self.mean) * min(1.0, dt / self.target.period)
+        self.history.append((t, incoming_here - self.mean, self.offset_rate))
+        incoming = self._at(t - self.delay, 1)
+        self.offset = self.offset + self.offset_rate * (t - self.t0)
+        self.offset_rate = -self.gain * incoming - self.offset / self.drift_time
+        self.t0 = t
+        self.history[-1] = (t, self.history[-1][1], self.offset_rate)
+        horizon = t - self.delay - 10.0 * dt  # what the delay line still needs
+        while len(self.history) > 2 and self.history[1][0] < horizon:
+            self.history.pop(0)
+
+    def _at(self, t: float, column: int) -> float:
+        """Column ``column`` of the history at time t (linear; 0 before it starts)."""
+        if not self.history or t < self.history[0][0]:
+            return 0.0
+        times = [row[0] for row in self.history]
+        return float(np.interp(t, times, [row[column] for row in self.history]))
+
+    def state(self) -> np.ndarray:
+        """What a checkpoint keeps: offset, rate, t0, mean and the history, flattened."""
+        rows = np.array(self.history, dtype=float).reshape(-1, 3)
+        head = [self.offset, self.offset_rate, self.t0, self.mean]
+        return np.concatenate([head, rows.ravel()])
+
+    def restore(self, state: np.ndarray) -> None:
+        self.offset, self.offset_rate, self.t0, self.mean = (float(v) for v in state[:4])
+        self.history = [tuple(row) for row in np.asarray(state[4:]).reshape(-1, 3)]

@@ -240,6 +240,17 @@ class PistonWavemaker(_PaddleWaves):
     wave_height: PositiveFloat | None = Field(
         None, description="Target wave height H (m); the stroke follows from Biesel's theory."
     )
+    periods: PositiveFloat | None = Field(
+        None,
+        description="Length of the wave train in periods, the last ramp_periods of them "
+        "ramping down; then the target is still water (default: waves for the whole run).",
+    )
+    absorption: Literal["none", "active"] = Field(
+        "none",
+        description='"active": the paddle also absorbs the waves that come back to it, its '
+        "velocity corrected from the free surface measured in front of it (shallow-water "
+        "gain sqrt(g/d), Schaffer & Klopman 2000; see README).",
+    )
 
     @model_validator(mode="after")
     def _stroke_or_height(self) -> PistonWavemaker:

@@ -89,13 +89,23 @@ class WaveGauges:
         self.xs = [float(x) for x in xs]
 
     def sample(self, x, z, volume, kind) -> list[float]:
-        readings = []
         fluid = kind == FLUID
-        for x0, zs in zip(self.xs, self.columns, strict=True):
-            near = fluid & (np.abs(x - x0) < self.support)
-            phi = fluid_fraction_column(self.kernel, x0, zs, x[near], z[near], volume[near])
-            readings.append(highest_crossing(phi, zs) - self.still_water_level)
-        return readings
+        return [
+            self.elevation(x0, zs, x, z, volume, fluid)
+            for x0, zs in zip(self.xs, self.columns, strict=True)
+        ]
+
+    def elevation(self, x0: float, zs: np.ndarray, x, z, volume, fluid) -> float:
+        """eta at x0 on the column of heights zs (NaN where dry)."""
+        near = fluid & (np.abs(x - x0) < self.support)
+        phi = fluid_fraction_column(self.kernel, x0, zs, x[near], z[near], volume[near])
+        return highest_crossing(phi, zs) - self.still_water_level
+
+    def at(self, particles, x0: float) -> float:
+        """eta at any x0 over the first gauge's bed (a gauge that moves, e.g. with the
+        paddle face over a flat bed)."""
+        p = particles
+        return self.elevation(x0, self.columns[0], p.x, p.z, p.m / p.rho, p.kind == FLUID)
 
 
 class PressureProbes:

@@ -337,3 +337,85 @@ def test_make_motion_flexible_and_none() -> None:
 def test_make_motion_errors(kind: str, kwargs: dict, message: str) -> None:
     with pytest.raises(ValueError, match=message):
         make_motion(kind, period=2.0, depth=0.7, ramp_time=4.0, **kwargs)
+
+
+# --------------------------------------------------------------------------------------------
+# a finite train, and the absorbing piston
+# --------------------------------------------------------------------------------------------
+def test_a_train_stops_smoothly_at_its_end() -> None:
+    from sphflume.wavemaker import PistonMotion
+
+    endless = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2)
+    train = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2, stop_time=6.0)
+    for t in (0.3, 2.0, 3.1, 4.7):  # before the ramp down: the endless motion, exactly
+        assert train.displacement(t, 0.0) == endless.displacement(t, 0.0)
+        assert train.velocity(t, 0.0) == endless.velocity(t, 0.0)
+    for t in (6.0, 6.5, 30.0):
+        assert train.displacement(t, 0.0) == 0.0 and train.velocity(t, 0.0) == 0.0
+    eps = 1e-6
+    for t in (5.0, 5.5, 5.9):  # the velocity is the derivative through the ramp down
+        slope = (train.displacement(t + eps, 0.0) - train.displacement(t - eps, 0.0)) / (2 * eps)
+        assert train.velocity(t, 0.0) == pytest.approx(slope, abs=1e-7)
+
+
+def _absorber(measure, gain=2.0, celerity=1.5, offset=0.15, drift_time=1e9):
+    from sphflume.wavemaker import AbsorbingPiston, PistonMotion
+
+    target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
+    return AbsorbingPiston(target, gain, celerity, offset, 0.0, measure, drift_time)
+
+
+def test_an_absorber_that_reads_its_own_wave_does_not_correct() -> None:
+    box = {}
+    absorber = _absorber(lambda particles, x0: box["eta"])
+    dt = 0.001
+    for k in range(3000):
+        t = k * dt
+        box["eta"] = absorber.target_elevation(t)  # exactly the wave it makes
+        absorber.before_step(None, t, dt)
+        assert absorber.offset_rate == 0.0
+    assert absorber.displacement(2.5, 0.0) == absorber.target.displacement(2.5, 0.0)
+
+
+def test_an_incoming_wave_is_met_by_the_paddle_velocity_after_its_travel_time() -> None:
+    """A reflected wave of elevation e arriving at the gauge reaches the face s/c later; the
+    paddle then moves with -G e (the incoming wave's own velocity): it absorbs it."""
+    box = {"e": 0.0}
+
+    def linear_flume(particles, x0):  # the paddle's waves, and the incoming e
+        own = absorber.target_elevation(t) + absorber._at(t - absorber.delay, 2) / 2.0
+        return own + box["e"]
+
+    absorber = _absorber(linear_flume)
+    dt, delay = 0.001, 0.15 / 1.5
+    rates = []
+    for k in range(400):
+        t = k * dt
+        box["e"] = 0.01 if t >= 0.2 else 0.0  # the incoming wave passes the gauge at 0.2 s
+        absorber.before_step(None, t, dt)
+        rates.append((t, absorber.offset_rate))
+    before = [r for t, r in rates if t < 0.2 + delay - 2 * dt]
+    assert all(r == 0.0 for r in before)
+    after = [r for t, r in rates if t > 0.2 + delay + 2 * dt]
+    assert after == pytest.approx([-2.0 * 0.01] * len(after), rel=1e-6)
+
+
+def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() -> None:
+    def linear_flume(particles, x0):  # the gauge sees the paddle's waves and nothing else
+        return absorber.target_elevation(t) + absorber._at(t - absorber.delay, 2) / 2.0
+
+    absorber = _absorber(linear_flume, drift_time=2.0)
+    absorber.offset = 0.3
+    dt = 0.01
+    for k in range(400):
+        t = k * dt
+        absorber.before_step(None, t, dt)
+    assert abs(absorber.offset) < 0.3 * math.exp(-1.9)  # 4 s at tau = 2 s, and a little more
+    copy = _absorber(linear_flume, drift_time=2.0)
+    copy.restore(absorber.state())
+    assert (copy.offset, copy.offset_rate, copy.t0) == (
+        absorber.offset,
+        absorber.offset_rate,
+        absorber.t0,
+    )
+    assert copy.history == absorber.history

@@ -1,0 +1,163 @@
+"""Active absorption at the piston, measured: the two tests of issue 15 in a flat flume.
+
+The flume (tests/data/absorption_flume.toml): d = 0.4 m, T = 1.2 s (L = 1.94 m, kd = 1.30),
+H = 0.04 m, 4 m long (2.06 L) with a vertical end wall, dx = 0.02 m (5,108 particles).
+
+1. Energy left: 5 waves (ramped up and down over a period each), then the target is still
+   water. The wave energy in the flume, sum over the fluid of m (|u|^2/2 + g z) less that of
+   the water at rest (the t = 0 snapshot), at the time the last reflection has reached the
+   paddle plus 3 L/c_g (18.6 s), with active absorption against the paddle held still
+   (absorption "none": after the train its target is zero). Asked: at most 10 %.
+2. Continuous generation over 20 periods: the wave height per period at x = 1.0 m (half a
+   wavelength from the paddle), with and without absorption. Asked: with absorption within
+   10 % of the target for every period after the ramp.
+
+    python scripts/wavemaker_absorption.py [--threads 1] [--jobs 2]   # runs into runs/absorption
+    python scripts/wavemaker_absorption.py --collect                  # the page from the runs
+
+writes docs/validation/wavemaker_absorption.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import meshio
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from bench import machine  # noqa: E402
+
+CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
+OUT = ROOT / "runs" / "absorption"
+PAGE = ROOT / "docs" / "validation" / "wavemaker_absorption.md"
+G, T, H = 9.81, 1.2, 0.04
+TRAIN = ("--set", "wavemaker.periods=5", "--set", "run.duration=18.6")
+RUNS = {
+    "train_none": ('"none"', TRAIN),
+    "train_active": ('"active"', TRAIN),
+    "continuous_none": ('"none"', ()),
+    "continuous_active": ('"active"', ()),
+}
+
+
+def run(name: str, threads: int) -> str:
+    absorption, extra = RUNS[name]
+    out = OUT / name
+    if (out / "summary.json").exists():
+        return f"{name}: done earlier"
+    command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
+    command += ["--threads", str(threads), "--set", f"wavemaker.absorption={absorption}"]
+    command += [*extra, "--overwrite"]
+    log = OUT / f"{name}.log"
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
+    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
+    with log.open("w") as stream:
+        code = subprocess.call(command, cwd=ROOT, stdout=stream, stderr=stream)
+    return f"{name}: exit {code}"
+
+
+def wave_energy(folder: Path) -> tuple[float, float]:
+    """(t, energy above rest) of the last snapshot, J per metre of width."""
+    snapshots = sorted((folder / "snapshots").glob("particles_*.vtu"))
+
+    def energy(path: Path) -> tuple[float, float]:
+        mesh = meshio.read(path)
+        fluid = mesh.point_data["kind"] == 0
+        u = mesh.point_data["velocity"][fluid]
+        m = mesh.point_data["mass"][fluid]
+        z = mesh.points[fluid, 2]
+        t = float(np.asarray(mesh.field_data["TimeValue"]).ravel()[0])
+        return t, float(np.sum(m * (0.5 * (u[:, 0] ** 2 + u[:, 2] ** 2) + G * z)))
+
+    _, rest = energy(snapshots[0])
+    t, last = energy(snapshots[-1])
+    return t, last - rest
+
+
+def period_heights(folder: Path, gauge: str = "offshore") -> list[float]:
+    data = np.genfromtxt(folder / "gauges.csv", names=True, delimiter=",")
+    t, eta = data["t"], data[gauge]
+    heights = []
+    for k in range(int(t[-1] // T)):
+        inside = (t >= k * T) & (t < (k + 1) * T) & np.isfinite(eta)
+        heights.append(float(eta[inside].max() - eta[inside].min()))
+    return heights
+
+
+def page() -> str:
+    summaries = {n: json.loads((OUT / n / "summary.json").read_text()) for n in RUNS}
+    info = machine((str(PAGE.relative_to(ROOT)),))
+    lines = [
+        "# Active absorption at the piston (issue 15)",
+        "",
+        f"Written by `python scripts/wavemaker_absorption.py --collect` at commit "
+        f"{info['commit']} on {info['cpu']}; the runs' commits, wall times and threads are in "
+        "the table. " + __doc__.split("\n\n")[1].replace("\n", " "),
+        "",
+        "| run | commit | steps | wall time (s) | threads | status |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name, s in summaries.items():
+        commit = json.loads((OUT / name / "script_run.json").read_text())["commit"]
+        lines.append(
+            f"| {name} | {commit} | {s['steps']:,} | {s['wall_time_s']:.0f} | {s['threads']} | "
+            f"{s['status']} |"
+        )
+    t_none, e_none = wave_energy(OUT / "train_none")
+    t_active, e_active = wave_energy(OUT / "train_active")
+    lines += [
+        "",
+        "## 1. Wave energy left after a train of 5 waves",
+        "",
+        "| paddle after the train | t (s) | wave energy left (J/m) | fraction of the still "
+        "paddle's |",
+        "|---|---|---|---|",
+        f"| held still (no absorption) | {t_none:.1f} | {e_none:.3f} | 100 % |",
+        f"| active absorption | {t_active:.1f} | {e_active:.3f} | {e_active / e_none:.0%} |",
+        "",
+        f"Asked: at most 10 %: {'met' if e_active <= 0.1 * e_none else 'NOT met'}.",
+        "",
+        "## 2. Continuous generation: wave height per period at x = 1.0 m (target "
+        f"{H:g} m)",
+        "",
+        "| run | periods 1-20 (m) | largest deviation from the target, periods 3-20 |",
+        "|---|---|---|",
+    ]
+    verdicts = {}
+    for name in ("continuous_none", "continuous_active"):
+        heights = period_heights(OUT / name)
+        deviation = max(abs(h / H - 1.0) for h in heights[2:20])
+        verdicts[name] = deviation
+        shown = " ".join(f"{h:.3f}" for h in heights[:20])
+        lines.append(f"| {name} | {shown} | {deviation:.0%} |")
+    met = verdicts["continuous_active"] <= 0.10
+    lines += ["", f"Asked: within 10 % with absorption: {'met' if met else 'NOT met'}.", ""]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--collect", action="store_true")
+    args = parser.parse_args()
+    if not args.collect:
+        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            for line in pool.map(lambda n: run(n, args.threads), RUNS):
+                print(line, flush=True)
+    PAGE.parent.mkdir(parents=True, exist_ok=True)
+    PAGE.write_text(page(), encoding="utf-8")
+    print(f"wrote {PAGE.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
