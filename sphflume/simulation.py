@@ -349,16 +349,15 @@ def paddle_motion(setup: Setup) -> Any:
         target=setup.motion,
         gain=omega / piston_height_to_stroke(k, depth),
         celerity=omega / k,
-        # a water depth out: the kernel lies in the fluid alone, and the evanescent modes of
-        # the piston's near field have decayed (to about 6 % at kd = 1.3)
-        gauge_offset=max(depth, support + setup.dx),
+        # the kernel then lies in the fluid alone, past the face's gap of dx/2
+        gauge_offset=support + setup.dx,
         face_x=setup.profile.x_start,
         measure=gauge.at,
         drift_time=ABSORPTION_DRIFT_PERIODS * wavemaker.period,
     )
 
 
-ABSORPTION_DRIFT_PERIODS = 10  # the drift correction's time scale, in wave periods
+ABSORPTION_DRIFT_PERIODS = 4  # the drift correction's time scale, in wave periods
 
 
 def warm_up(setup: Setup) -> float:

@@ -622,23 +622,23 @@ def make_motion(
 class AbsorbingPiston:
     r"""A piston that makes its target wave and absorbs the waves that come back to it.
 
-    First-order active absorption (Schäffer & Klopman 2000, their shallow-water form): the
-    paddle velocity is the target's plus :math:`u_c = -G\,\eta_R`, with :math:`\eta_R` the
-    reflected wave arriving at the paddle and :math:`G` the transfer from paddle velocity to
-    wave elevation of the generated frequency, :math:`G = \omega / (H/S)` with Biesel's
-    :math:`H/S` (:func:`piston_height_to_stroke`); in shallow water :math:`H/S \to kd` and
-    :math:`G \to \sqrt{g/d}`. For other frequencies the gain is that of the wave's own period,
-    so a reflected wave of another period is absorbed only in part.
+    First-order active absorption in the form of Schäffer & Klopman (2000): the paddle
+    velocity is :math:`U = U_t - G\,(\eta_m - \eta_t)`, with :math:`\eta_m` the free surface
+    measured in front of the paddle, :math:`\eta_t` the target wave there, and :math:`G` the
+    transfer from paddle velocity to wave elevation at the generated frequency,
+    :math:`G = \omega / (H/S)` with Biesel's :math:`H/S` (:func:`piston_height_to_stroke`); in
+    shallow water :math:`H/S \to kd` and :math:`G \to \sqrt{g/d}`, the paper's gain. A
+    reflected wave of another period is absorbed only in part (the gain is that of the
+    wave's own period).
 
-    :math:`\eta_R` comes from a gauge at ``gauge_offset`` in front of the moving face (where the
-    kernel sees fluid only): what it reads, less the target wave and the wave the correction
-    itself sends out, both delayed by the travel time ``s/c`` from the face, is the incoming
-    wave, which reaches the face ``s/c`` later, so the correction applies it then (a delay
-    line, no prediction). The measurement is the state at the start of each step (a lag of one
-    time step). The incoming wave is taken less its running mean over one period (an
-    exponential mean): a gauge's constant bias (an SPH free surface reads a few mm off) or a
-    slow change of the water level would otherwise make the paddle creep. A drift term
-    :math:`-X_c/\tau` keeps the mean paddle position bounded.
+    The gauge stands ``gauge_offset`` (2h + dx) in front of the moving face, where its kernel
+    sees fluid only; the target there is the target velocity's wave ``s/c`` after it left the
+    face. Taking the gauge as at the face delays the incoming wave by ``s/c`` (0.06 s, 5 % of
+    the period, in the absorption test), and the reading is the state at the start of each
+    step (one time step of lag). The excess :math:`\eta_m - \eta_t` is taken less its
+    exponential mean over five periods, so that a gauge's constant bias (an SPH free surface
+    reads a millimetre or two off) does not make the paddle creep, and a drift term
+    :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to zero.
 
     Parameters
     ----------
@@ -665,11 +665,12 @@ class AbsorbingPiston:
     face_x: float
     measure: object
     drift_time: float
-    offset: float = 0.0  # X_c at t0
+    offset: float = 0.0  # X_c, the paddle's offset from the target motion, at t0
     offset_rate: float = 0.0  # u_c, constant over the step from t0
     t0: float = 0.0
-    mean: float = 0.0  # running mean of the incoming wave as measured
-    history: list = field(default_factory=list)  # (t, reading less target, u_c)
+    mean: float = 0.0  # exponential mean of the excess eta_m - eta_t
+
+    MEAN_PERIODS = 5.0
 
     @property
     def delay(self) -> float:
@@ -691,34 +692,16 @@ class AbsorbingPiston:
         """Measure, and set the correction for the step from t."""
         face = self.face_x + float(self.displacement(t, 0.0))
         reading = float(self.measure(particles, face + self.gauge_offset))
-        # what the gauge sees less the waves the paddle sent out (the target's and the
-        # correction's own) is the incoming wave; a dry gauge (a trough) tells nothing
-        outgoing = self.target_elevation(t) + self._at(t - self.delay, 2) / self.gain
-        incoming_here = reading - outgoing if math.isfinite(reading) else self.mean
-        self.mean += (incoming_here - self.mean) * min(1.0, dt / self.target.period)
-        self.history.append((t, incoming_here - self.mean, self.offset_rate))
-        incoming = self._at(t - self.delay, 1)
-        self.offset = self.offset + self.offset_rate * (t - self.t0)
-        self.offset_rate = -self.gain * incoming - self.offset / self.drift_time
+        # a dry gauge (in a trough) tells nothing: no correction from it
+        excess = reading - self.target_elevation(t) if math.isfinite(reading) else self.mean
+        self.mean += (excess - self.mean) * min(1.0, dt / (self.MEAN_PERIODS * self.target.period))
+        self.offset += self.offset_rate * (t - self.t0)
+        self.offset_rate = -self.gain * (excess - self.mean) - self.offset / self.drift_time
         self.t0 = t
-        self.history[-1] = (t, self.history[-1][1], self.offset_rate)
-        horizon = t - self.delay - 10.0 * dt  # what the delay line still needs
-        while len(self.history) > 2 and self.history[1][0] < horizon:
-            self.history.pop(0)
-
-    def _at(self, t: float, column: int) -> float:
-        """Column ``column`` of the history at time t (linear; 0 before it starts)."""
-        if not self.history or t < self.history[0][0]:
-            return 0.0
-        times = [row[0] for row in self.history]
-        return float(np.interp(t, times, [row[column] for row in self.history]))
 
     def state(self) -> np.ndarray:
-        """What a checkpoint keeps: offset, rate, t0, mean and the history, flattened."""
-        rows = np.array(self.history, dtype=float).reshape(-1, 3)
-        head = [self.offset, self.offset_rate, self.t0, self.mean]
-        return np.concatenate([head, rows.ravel()])
+        """What a checkpoint keeps."""
+        return np.array([self.offset, self.offset_rate, self.t0, self.mean])
 
     def restore(self, state: np.ndarray) -> None:
         self.offset, self.offset_rate, self.t0, self.mean = (float(v) for v in state[:4])
-        self.history = [tuple(row) for row in np.asarray(state[4:]).reshape(-1, 3)]
