@@ -186,6 +186,27 @@ def test_leapfrog_with_lagged_sps_resumes_bit_identically(tmp_path, probes_case)
     assert_same_run(whole, out)
 
 
+def test_an_absorbing_paddle_resumes_bit_identically(tmp_path, data_dir) -> None:
+    """The absorbing piston carries state (its offset, rate and mean) in the checkpoint."""
+    case = data_dir / "absorption_flume.toml"
+    extra = (
+        "--set", "numerics.particle_spacing=0.04",
+        "--set", 'wavemaker.absorption="active"',
+        "--set", "run.duration=0.6",
+        "--set", "output.snapshot_interval=0.1",
+    )  # fmt: skip
+    whole = tmp_path / "whole"
+    assert run_cli(case, whole, *extra).returncode == 0
+    out = tmp_path / "run"
+    assert start_and_signal(case, out, signal.SIGTERM, has_checkpoint, *extra) == 143
+    result = run_cli(case, out, "--resume", *extra)
+    assert result.returncode == 0, result.stderr
+    first, second = final_particles(whole), final_particles(out)
+    for name in first:
+        np.testing.assert_array_equal(first[name], second[name], err_msg=name)
+    assert (whole / "gauges.csv").read_text() == (out / "gauges.csv").read_text()
+
+
 def test_killed_run_leaves_parseable_files_and_resumes(tmp_path, probes_case, uninterrupted):
     out = tmp_path / "run"
 

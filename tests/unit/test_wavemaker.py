@@ -377,45 +377,51 @@ def test_an_absorber_that_reads_its_own_wave_does_not_correct() -> None:
     assert absorber.displacement(2.5, 0.0) == absorber.target.displacement(2.5, 0.0)
 
 
-def test_an_incoming_wave_is_met_by_the_paddle_velocity_after_its_travel_time() -> None:
-    """A reflected wave of elevation e arriving at the gauge reaches the face s/c later; the
-    paddle then moves with -G e (the incoming wave's own velocity): it absorbs it."""
-    box = {"e": 0.0}
+def test_the_target_at_the_gauge_is_the_target_velocity_s_over_c_earlier() -> None:
+    absorber = _absorber(lambda particles, x0: 0.0, gain=2.0, celerity=1.5, offset=0.15)
+    for t in (2.0, 3.3):
+        expected = absorber.target.velocity(t - 0.1, 0.0) / 2.0
+        assert absorber.target_elevation(t) == pytest.approx(expected)
 
-    def linear_flume(particles, x0):  # the paddle's waves, and the incoming e
-        own = absorber.target_elevation(t) + absorber._at(t - absorber.delay, 2) / 2.0
-        return own + box["e"]
 
-    absorber = _absorber(linear_flume)
-    dt, delay = 0.001, 0.15 / 1.5
-    rates = []
-    for k in range(400):
+def test_an_incoming_wave_is_met_by_minus_g_times_its_elevation() -> None:
+    """Schaffer & Klopman: U = U_t - G (eta_m - eta_t); a wave e more than the target at the
+    gauge makes the paddle move with -G e (the incoming wave's own velocity)."""
+    e = 0.01
+    absorber = _absorber(lambda particles, x0: absorber.target_elevation(t) + e)
+    dt, t = 0.001, 0.5
+    absorber.before_step(None, t, dt)
+    assert absorber.offset_rate == pytest.approx(-2.0 * e, rel=1e-3)
+    expected = absorber.target.velocity(t, 0.0) + absorber.offset_rate
+    assert absorber.velocity(t, 0.0) == expected
+
+
+def test_a_constant_bias_of_the_gauge_is_forgotten_and_a_dry_gauge_ignored() -> None:
+    bias = 0.002
+    absorber = _absorber(lambda particles, x0: absorber.target_elevation(t) + bias)
+    dt = 0.01
+    for k in range(3000):  # 30 s, 25 periods
         t = k * dt
-        box["e"] = 0.01 if t >= 0.2 else 0.0  # the incoming wave passes the gauge at 0.2 s
         absorber.before_step(None, t, dt)
-        rates.append((t, absorber.offset_rate))
-    before = [r for t, r in rates if t < 0.2 + delay - 2 * dt]
-    assert all(r == 0.0 for r in before)
-    after = [r for t, r in rates if t > 0.2 + delay + 2 * dt]
-    assert after == pytest.approx([-2.0 * 0.01] * len(after), rel=1e-6)
+    assert abs(absorber.offset_rate) < 0.01 * 2.0 * bias
+    dry = _absorber(lambda particles, x0: math.nan)
+    dry.before_step(None, 0.3, dt)
+    assert dry.offset_rate == 0.0
 
 
 def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() -> None:
-    def linear_flume(particles, x0):  # the gauge sees the paddle's waves and nothing else
-        return absorber.target_elevation(t) + absorber._at(t - absorber.delay, 2) / 2.0
-
-    absorber = _absorber(linear_flume, drift_time=2.0)
+    absorber = _absorber(lambda particles, x0: absorber.target_elevation(t), drift_time=2.0)
     absorber.offset = 0.3
     dt = 0.01
     for k in range(400):
         t = k * dt
         absorber.before_step(None, t, dt)
-    assert abs(absorber.offset) < 0.3 * math.exp(-1.9)  # 4 s at tau = 2 s, and a little more
-    copy = _absorber(linear_flume, drift_time=2.0)
+    assert abs(absorber.offset) < 0.3 * math.exp(-1.9)  # 4 s at tau = 2 s
+    copy = _absorber(lambda particles, x0: 0.0, drift_time=2.0)
     copy.restore(absorber.state())
-    assert (copy.offset, copy.offset_rate, copy.t0) == (
+    assert (copy.offset, copy.offset_rate, copy.t0, copy.mean) == (
         absorber.offset,
         absorber.offset_rate,
         absorber.t0,
+        absorber.mean,
     )
-    assert copy.history == absorber.history
