@@ -28,6 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 __all__ = [
+    "AbsorbingPiston",
     "FlexiblePistonMotion",
     "NoMotion",
     "PaddleMotion",
@@ -612,3 +613,95 @@ def make_motion(
     if kind == "none":
         return NoMotion()
     raise ValueError(f"unknown wavemaker kind {kind!r}; known: {', '.join(MOTION_KINDS)}")
+
+
+# --------------------------------------------------------------------------------------------
+# active absorption
+# --------------------------------------------------------------------------------------------
+@dataclass
+class AbsorbingPiston:
+    r"""A piston that makes its target wave and absorbs the waves that come back to it.
+
+    First-order active absorption in the form of Schäffer & Klopman (2000): the paddle
+    velocity is :math:`U = U_t - G\,(\eta_m - \eta_t)`, with :math:`\eta_m` the free surface
+    measured in front of the paddle, :math:`\eta_t` the target wave there, and :math:`G` the
+    transfer from paddle velocity to wave elevation at the generated frequency,
+    :math:`G = \omega / (H/S)` with Biesel's :math:`H/S` (:func:`piston_height_to_stroke`); in
+    shallow water :math:`H/S \to kd` and :math:`G \to \sqrt{g/d}`, the paper's gain. A
+    reflected wave of another period is absorbed only in part (the gain is that of the
+    wave's own period).
+
+    The gauge stands ``gauge_offset`` (2h + dx) in front of the moving face, where its kernel
+    sees fluid only; the target there is the target velocity's wave ``s/c`` after it left the
+    face. Taking the gauge as at the face delays the incoming wave by ``s/c`` (0.06 s, 5 % of
+    the period, in the absorption test), and the reading is the state at the start of each
+    step (one time step of lag). The excess :math:`\eta_m - \eta_t` is taken less its
+    exponential mean over five periods, so that a gauge's constant bias (an SPH free surface
+    reads a millimetre or two off) does not make the paddle creep, and a drift term
+    :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to zero.
+
+    Parameters
+    ----------
+    target : PistonMotion
+        The motion that makes the target wave.
+    gain : float
+        :math:`G` [1/s].
+    celerity : float
+        Phase speed :math:`c = \omega/k` [m/s] of the generated wave.
+    gauge_offset : float
+        Distance of the gauge in front of the paddle face [m].
+    face_x : float
+        Rest position of the paddle face [m].
+    measure : callable
+        ``measure(particles, x0)``: the free-surface elevation at ``x0`` [m], NaN where dry.
+    drift_time : float
+        :math:`\tau` [s] of the drift correction.
+    """
+
+    target: PistonMotion
+    gain: float
+    celerity: float
+    gauge_offset: float
+    face_x: float
+    measure: object
+    drift_time: float
+    offset: float = 0.0  # X_c, the paddle's offset from the target motion, at t0
+    offset_rate: float = 0.0  # u_c, constant over the step from t0
+    t0: float = 0.0
+    mean: float = 0.0  # exponential mean of the excess eta_m - eta_t
+
+    MEAN_PERIODS = 5.0
+
+    @property
+    def delay(self) -> float:
+        return self.gauge_offset / self.celerity
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        """Target displacement plus the absorption's offset [m]."""
+        return self.target.displacement(t, z) + (self.offset + self.offset_rate * (t - self.t0))
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        return self.target.velocity(t, z) + self.offset_rate
+
+    def target_elevation(self, t: float) -> float:
+        """The target wave at the gauge: the elevation the target velocity makes, ``s/c``
+        after it left the face."""
+        return float(self.target.velocity(t - self.delay, 0.0)) / self.gain
+
+    def before_step(self, particles, t: float, dt: float) -> None:
+        """Measure, and set the correction for the step from t."""
+        face = self.face_x + float(self.displacement(t, 0.0))
+        reading = float(self.measure(particles, face + self.gauge_offset))
+        # a dry gauge (in a trough) tells nothing: no correction from it
+        excess = reading - self.target_elevation(t) if math.isfinite(reading) else self.mean
+        self.mean += (excess - self.mean) * min(1.0, dt / (self.MEAN_PERIODS * self.target.period))
+        self.offset += self.offset_rate * (t - self.t0)
+        self.offset_rate = -self.gain * (excess - self.mean) - self.offset / self.drift_time
+        self.t0 = t
+
+    def state(self) -> np.ndarray:
+        """What a checkpoint keeps."""
+        return np.array([self.offset, self.offset_rate, self.t0, self.mean])
+
+    def restore(self, state: np.ndarray) -> None:
+        self.offset, self.offset_rate, self.t0, self.mean = (float(v) for v in state[:4])

@@ -243,7 +243,14 @@ class PistonWavemaker(_PaddleWaves):
     periods: PositiveFloat | None = Field(
         None,
         description="Length of the wave train in periods, the last ramp_periods of them "
-        "ramping down; then the paddle stops (default: waves for the whole run).",
+        "ramping down; then the target is still water (default: waves for the whole run).",
+    )
+    absorption: Literal["none", "active"] = Field(
+        "none",
+        description='"active": the paddle also absorbs the waves that come back to it, its '
+        "velocity corrected by -G (eta_measured - eta_target) from the free surface measured "
+        "in front of it (Schaffer & Klopman 2000; G = omega / (H/S), sqrt(g/d) in shallow "
+        "water; see README). Default off: not yet validated to the issue's criteria.",
     )
 
     @model_validator(mode="after")

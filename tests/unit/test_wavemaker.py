@@ -340,7 +340,7 @@ def test_make_motion_errors(kind: str, kwargs: dict, message: str) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# a finite train
+# a finite train, and the absorbing piston
 # --------------------------------------------------------------------------------------------
 def test_a_train_stops_smoothly_at_its_end() -> None:
     from sphflume.wavemaker import PistonMotion
@@ -356,3 +356,72 @@ def test_a_train_stops_smoothly_at_its_end() -> None:
     for t in (5.0, 5.5, 5.9):  # the velocity is the derivative through the ramp down
         slope = (train.displacement(t + eps, 0.0) - train.displacement(t - eps, 0.0)) / (2 * eps)
         assert train.velocity(t, 0.0) == pytest.approx(slope, abs=1e-7)
+
+
+def _absorber(measure, gain=2.0, celerity=1.5, offset=0.15, drift_time=1e9):
+    from sphflume.wavemaker import AbsorbingPiston, PistonMotion
+
+    target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
+    return AbsorbingPiston(target, gain, celerity, offset, 0.0, measure, drift_time)
+
+
+def test_an_absorber_that_reads_its_own_wave_does_not_correct() -> None:
+    box = {}
+    absorber = _absorber(lambda particles, x0: box["eta"])
+    dt = 0.001
+    for k in range(3000):
+        t = k * dt
+        box["eta"] = absorber.target_elevation(t)  # exactly the wave it makes
+        absorber.before_step(None, t, dt)
+        assert absorber.offset_rate == 0.0
+    assert absorber.displacement(2.5, 0.0) == absorber.target.displacement(2.5, 0.0)
+
+
+def test_the_target_at_the_gauge_is_the_target_velocity_s_over_c_earlier() -> None:
+    absorber = _absorber(lambda particles, x0: 0.0, gain=2.0, celerity=1.5, offset=0.15)
+    for t in (2.0, 3.3):
+        expected = absorber.target.velocity(t - 0.1, 0.0) / 2.0
+        assert absorber.target_elevation(t) == pytest.approx(expected)
+
+
+def test_an_incoming_wave_is_met_by_minus_g_times_its_elevation() -> None:
+    """Schaffer & Klopman: U = U_t - G (eta_m - eta_t); a wave e more than the target at the
+    gauge makes the paddle move with -G e (the incoming wave's own velocity)."""
+    e = 0.01
+    absorber = _absorber(lambda particles, x0: absorber.target_elevation(t) + e)
+    dt, t = 0.001, 0.5
+    absorber.before_step(None, t, dt)
+    assert absorber.offset_rate == pytest.approx(-2.0 * e, rel=1e-3)
+    expected = absorber.target.velocity(t, 0.0) + absorber.offset_rate
+    assert absorber.velocity(t, 0.0) == expected
+
+
+def test_a_constant_bias_of_the_gauge_is_forgotten_and_a_dry_gauge_ignored() -> None:
+    bias = 0.002
+    absorber = _absorber(lambda particles, x0: absorber.target_elevation(t) + bias)
+    dt = 0.01
+    for k in range(3000):  # 30 s, 25 periods
+        t = k * dt
+        absorber.before_step(None, t, dt)
+    assert abs(absorber.offset_rate) < 0.01 * 2.0 * bias
+    dry = _absorber(lambda particles, x0: math.nan)
+    dry.before_step(None, 0.3, dt)
+    assert dry.offset_rate == 0.0
+
+
+def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() -> None:
+    absorber = _absorber(lambda particles, x0: absorber.target_elevation(t), drift_time=2.0)
+    absorber.offset = 0.3
+    dt = 0.01
+    for k in range(400):
+        t = k * dt
+        absorber.before_step(None, t, dt)
+    assert abs(absorber.offset) < 0.3 * math.exp(-1.9)  # 4 s at tau = 2 s
+    copy = _absorber(lambda particles, x0: 0.0, drift_time=2.0)
+    copy.restore(absorber.state())
+    assert (copy.offset, copy.offset_rate, copy.t0, copy.mean) == (
+        absorber.offset,
+        absorber.offset_rate,
+        absorber.t0,
+        absorber.mean,
+    )
