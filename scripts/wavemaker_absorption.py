@@ -105,7 +105,8 @@ def page() -> str:
         "",
         f"Written by `python scripts/wavemaker_absorption.py --collect` at commit "
         f"{info['commit']} on {info['cpu']}; the runs' commits, wall times and threads are in "
-        "the table. " + __doc__.split("\n\n")[1].replace("\n", " "),
+        "the table (two runs at a time on the 2 cores). "
+        + __doc__.split("\n\n")[1].replace("\n", " "),
         "",
         "| run | commit | steps | wall time (s) | threads | status |",
         "|---|---|---|---|---|---|",
@@ -126,7 +127,7 @@ def page() -> str:
         "paddle's |",
         "|---|---|---|---|",
         f"| held still (no absorption) | {t_none:.1f} | {e_none:.3f} | 100 % |",
-        f"| active absorption | {t_active:.1f} | {e_active:.3f} | {e_active / e_none:.0%} |",
+        f"| active absorption | {t_active:.1f} | {e_active:.3f} | {e_active / e_none:.1%} |",
         "",
         f"Asked: at most 10 %: {'met' if e_active <= 0.1 * e_none else 'NOT met'}.",
         "",
