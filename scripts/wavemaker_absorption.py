@@ -35,12 +35,18 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
 
+import sphflume  # noqa: E402
 from sphflume.wavemaker import wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
 OUT = ROOT / "runs" / "absorption"
 PAGE = ROOT / "docs" / "validation" / "wavemaker_absorption.md"
-G, T, H = 9.81, 1.2, 0.04
+# the flume's numbers, from its case file
+_SETUP = sphflume.setup(CASE)
+G, T, H = _SETUP.g, _SETUP.case.wavemaker.period, _SETUP.case.wavemaker.wave_height
+DEPTH = _SETUP.profile.water_depth_at(_SETUP.profile.x_start)
+FLUME_LENGTH = _SETUP.profile.x_end - _SETUP.profile.x_start
+GAUGE_X = next(g.x for g in _SETUP.case.gauges if g.name == "offshore")
 TRAIN = ("--set", "wavemaker.periods=5", "--set", "run.duration=18.6")
 RUNS = {
     "train_none": ('"none"', TRAIN),
@@ -136,7 +142,7 @@ def page() -> str:
         "The end wall reflects everything, so even a paddle that absorbs perfectly has a "
         "standing wave in front of it: incident and reflected waves of the target height, "
         f"whose height at x is 2 H |cos k (L_f - x)| = {standing_height():.4f} m at x = "
-        f"{GAUGE_X:g} m (L_f = {FLUME_LENGTH:g} m, k = {wavenumber(T, DEPTH):.4f} 1/m). A "
+        f"{GAUGE_X:g} m (L_f = {FLUME_LENGTH:g} m, k = {wavenumber(T, DEPTH, G):.4f} 1/m). A "
         "paddle that does not "
         "absorb re-reflects the wave and the flume resonates.",
         "",
@@ -159,12 +165,8 @@ def page() -> str:
     return "\n".join(lines)
 
 
-GAUGE_X, FLUME_LENGTH = 1.0, 4.0
-DEPTH = 0.4
-
-
 def standing_height() -> float:
-    return float(2.0 * H * abs(np.cos(wavenumber(T, DEPTH) * (FLUME_LENGTH - GAUGE_X))))
+    return float(2.0 * H * abs(np.cos(wavenumber(T, DEPTH, G) * (FLUME_LENGTH - GAUGE_X))))
 
 
 def main() -> None:

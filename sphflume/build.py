@@ -242,16 +242,16 @@ def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None
     if isinstance(wavemaker, NoWavemaker):
         return None
     depth = profile.water_depth_at(profile.x_start)
-    period = wavemaker.period
-    k = wavenumber(period, depth)
+    period, g = wavemaker.period, case.fluid.gravity
+    height_over_stroke = piston_height_to_stroke(wavenumber(period, depth, g), depth)
     stroke = getattr(wavemaker, "stroke", None)
     if wavemaker.wave_height is not None:
         height = wavemaker.wave_height
         if wavemaker.kind == "piston":
-            stroke = height / piston_height_to_stroke(k, depth)
+            stroke = height / height_over_stroke
     else:
-        height = stroke * piston_height_to_stroke(k, depth)
-    return limits.WaveNumbers(height, period, depth, wavelength(period, depth), stroke)
+        height = stroke * height_over_stroke
+    return limits.WaveNumbers(height, period, depth, wavelength(period, depth, g), stroke)
 
 
 def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
@@ -371,6 +371,7 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
         period=wavemaker.period,
         depth=depth,
         ramp_time=wavemaker.ramp_periods * wavemaker.period,
+        g=case.fluid.gravity,
         **({"periods": wavemaker.periods} if wavemaker.kind == "piston" else {}),
     )
 

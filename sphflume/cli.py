@@ -117,15 +117,17 @@ def validate(
 
 def _wall_time_estimate(setup, info: dict, calibrate: bool) -> dict | None:
     from sphflume import throughput
-    from sphflume.threads import default_threads
+    from sphflume.threads import default_threads, threads_by_size
 
     particles, steps = info["particles"]["total"], info["steps_estimate"]
-    threads = default_threads(particles)
     if calibrate:
         import numba
 
+        threads = default_threads(particles)  # what a run would use now
         numba.set_num_threads(threads)
         return throughput.calibrate(setup, steps, threads).as_dict()
+    # the threads a run would use on an idle machine: no load sample for a quick validate
+    threads = min(usable_cores(), threads_by_size(particles))
     integrator = setup.case.numerics.integrator
     estimate = throughput.from_records(particles, steps, integrator, threads)
     return None if estimate is None else estimate.as_dict()
@@ -138,9 +140,12 @@ def _estimate_text(estimate: dict | None) -> str:
             "run records its speed; --calibrate times a few steps of this case now)"
         )
     seconds = estimate["seconds"]
-    size = f"{seconds / 3600:.1f} h" if seconds > 5400 else f"{seconds / 60:.0f} min"
     if seconds < 120:
         size = f"{seconds:.0f} s"
+    elif seconds <= 5400:
+        size = f"{seconds / 60:.0f} min"
+    else:
+        size = f"{seconds / 3600:.1f} h"
     rate = estimate["particle_steps_per_s"] / 1e6
     return (
         f"about {size} for the steps estimate at {rate:.2f} M particle-steps/s: {estimate['basis']}"

@@ -20,7 +20,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from sphflume import __version__
-from sphflume.build import Setup, domain_box, initial_particles, make_physics
+from sphflume.build import Setup, domain_box, initial_particles, make_physics, wave_numbers
 from sphflume.case.schema import ShepardFilter
 from sphflume.checkpoint import (
     CHECKPOINT,
@@ -40,7 +40,7 @@ from sphflume.output.progress_log import progress_log
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PARTICLE_KINDS, PvdCollection
 from sphflume.physics.walls import DynamicWalls, wall_reach2
-from sphflume.sph.kernels import support_radius
+from sphflume.sph.kernels import make_kernel, support_radius
 from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
 from sphflume.sph.rates import (
     Particles,
@@ -61,7 +61,7 @@ from sphflume.threads import (
 from sphflume.throughput import record_run
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import land_on, stable_timestep
-from sphflume.wavemaker import AbsorbingPiston, piston_height_to_stroke, wavenumber
+from sphflume.wavemaker import AbsorbingPiston
 
 REORDER_INTERVAL = 50
 # Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
@@ -330,10 +330,9 @@ def paddle_motion(setup: Setup) -> Any:
     wavemaker = setup.case.wavemaker
     if getattr(wavemaker, "absorption", "none") != "active":
         return setup.motion
-    depth = setup.profile.water_depth_at(setup.profile.x_start)
-    k = wavenumber(wavemaker.period, depth)
-    omega = 2.0 * math.pi / wavemaker.period
-    kernel = make_physics(setup).kernel
+    waves = wave_numbers(setup.case, setup.profile)
+    omega = 2.0 * math.pi / waves.period
+    kernel = make_kernel(setup.case.numerics.kernel, setup.h)
     support = support_radius(kernel)
     gauge = WaveGauges(
         ["paddle"],
@@ -347,8 +346,8 @@ def paddle_motion(setup: Setup) -> Any:
     )
     return AbsorbingPiston(
         target=setup.motion,
-        gain=omega / piston_height_to_stroke(k, depth),
-        celerity=omega / k,
+        gain=omega * waves.stroke / waves.height,  # omega / (H/S)
+        celerity=waves.wavelength / waves.period,
         # the kernel then lies in the fluid alone, past the face's gap of dx/2
         gauge_offset=support + setup.dx,
         face_x=setup.profile.x_start,

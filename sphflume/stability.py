@@ -42,10 +42,9 @@ class Diagnosis:
     def message(self) -> str:
         where = ""
         if self.ids:
-            kinds = self.kinds or ("",) * len(self.ids)
             places = ", ".join(
-                f"#{i}{f' ({kind})' if kind else ''} at ({x:.4g}, {z:.4g}) m"
-                for i, (x, z), kind in zip(self.ids, self.positions, kinds, strict=True)
+                f"#{i} ({kind}) at ({x:.4g}, {z:.4g}) m"
+                for i, (x, z), kind in zip(self.ids, self.positions, self.kinds, strict=True)
             )
             where = f"; particles {places}"
         return (
@@ -149,7 +148,7 @@ class Monitor:
         beyond the limit (a sound speed too low for the depth) fails here, as what it is."""
         scene = self.scene
         p = model.particles
-        error = np.abs(p.rho / scene.rho0 - 1.0)
+        error = _density_error(p, scene.rho0)
         limit = self.settings.density_error_limit
         if float(error.max(initial=0.0)) <= limit:
             return
@@ -272,9 +271,13 @@ def _non_finite(monitor: Monitor, model: Any, t: float) -> None:
         )
 
 
+def _density_error(particles: Any, rho0: float) -> np.ndarray:
+    return np.abs(particles.rho / rho0 - 1.0)
+
+
 def _density(monitor: Monitor, model: Any, t: float) -> None:
     p = model.particles
-    error = np.abs(p.rho / monitor.scene.rho0 - 1.0)
+    error = _density_error(p, monitor.scene.rho0)
     worst = int(np.argmax(error))
     largest = float(error[worst])
     if largest > monitor.largest_density_error:

@@ -107,8 +107,12 @@ def _cpu_times() -> dict[int, tuple[int, int]] | None:
 def default_threads(particles: int) -> int:
     """Threads for a run when none are asked for: the free cores, but one thread per
     MIN_PARTICLES_PER_THREAD particles at most (a small scene gains nothing from more)."""
-    by_size = max(1, particles // MIN_PARTICLES_PER_THREAD)
-    return min(free_cores(), by_size)
+    return min(free_cores(), threads_by_size(particles))
+
+
+def threads_by_size(particles: int) -> int:
+    """One thread per MIN_PARTICLES_PER_THREAD particles, at least one."""
+    return max(1, particles // MIN_PARTICLES_PER_THREAD)
 
 
 def scheduled(chunk: int, function: Callable[..., Any]) -> Callable[..., Any]:

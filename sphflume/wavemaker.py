@@ -636,8 +636,8 @@ class AbsorbingPiston:
     face. Taking the gauge as at the face delays the incoming wave by ``s/c`` (0.06 s, 5 % of
     the period, in the absorption test), and the reading is the state at the start of each
     step (one time step of lag). The excess :math:`\eta_m - \eta_t` is taken less its
-    exponential mean over five periods, so that a gauge's constant bias (an SPH free surface
-    reads a millimetre or two off) does not make the paddle creep, and a drift term
+    exponential mean over five periods, so that a gauge's constant bias (a constant offset of
+    the SPH free surface) does not make the paddle creep, and a drift term
     :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to zero.
 
     Parameters

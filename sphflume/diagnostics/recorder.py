@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import Setup
-from sphflume.case.schema import BeachStructureShape, NoWavemaker, PistonWavemaker
+from sphflume.build import Setup, wave_numbers
+from sphflume.case.schema import BeachStructureShape
 from sphflume.diagnostics.overtopping import (
     OvertoppingLine,
     eurotop_2018,
@@ -20,7 +20,6 @@ from sphflume.diagnostics.overtopping import (
 from sphflume.diagnostics.probes import PressureProbes, WaveGauges
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
-from sphflume.wavemaker import piston_height_to_stroke, wavenumber
 
 
 class Recorder:
@@ -256,11 +255,5 @@ def _per_wave(t, volume, starts, offshore, wave_height, period) -> list[dict[str
 
 def wave_parameters(setup: Setup) -> tuple[float | None, float | None]:
     """Target wave height H (from the case, or from the stroke by Biesel) and period T."""
-    wavemaker = setup.case.wavemaker
-    if isinstance(wavemaker, NoWavemaker):
-        return None, None
-    if isinstance(wavemaker, PistonWavemaker) and wavemaker.wave_height is None:
-        depth = setup.profile.water_depth_at(setup.profile.x_start)
-        k = wavenumber(wavemaker.period, depth, setup.g)
-        return wavemaker.stroke * piston_height_to_stroke(k, depth), wavemaker.period
-    return wavemaker.wave_height, wavemaker.period
+    waves = wave_numbers(setup.case, setup.profile)
+    return (None, None) if waves is None else (waves.height, waves.period)
