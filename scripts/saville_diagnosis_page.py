@@ -184,8 +184,18 @@ def analyse_run(folder: Path, name: str | None = None) -> dict[str, Any]:
     else:
         record.update(runup=[], gap_rest={}, gap_flow={}, breaking=[])
         record["wave_starts"] = wave_starts(t, np.asarray(gauges.column("toe")), H, T)
+    record["toe_rest_level"] = toe_rest_level(t, np.asarray(gauges.column("toe")))
     record["commit"] = _run_commit(folder)
     return record
+
+
+REST_WINDOW = (1.0, 3.0)  # s: the water at the toe is still at rest (the first wave: t > 8 s)
+
+
+def toe_rest_level(t: np.ndarray, toe: np.ndarray) -> float:
+    """Mean elevation the toe gauge reads above still water before the first wave arrives."""
+    quiet = (t >= REST_WINDOW[0]) & (t <= REST_WINDOW[1]) & np.isfinite(toe)
+    return float(toe[quiet].mean()) if quiet.any() else math.nan
 
 
 def _breaking(record, t, gauges, along, geo) -> list[dict[str, float]]:
@@ -418,8 +428,8 @@ def gap_table(records: list[dict[str, Any]]) -> list[str]:
     lines = [
         "| run | beach at rest (t = 2 s) | face at rest (t = 2 s) | face under flow | crest "
         "under flow | basin floor under flow | basin floor at the end | effective freeboard "
-        "Rc + crest gap (m) |",
-        "|---|---|---|---|---|---|---|---|",
+        "Rc + crest gap (m) | toe gauge at rest, t = 1-3 s (m above still water) |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in records:
         rest, flow = r["gap_rest"], r["gap_flow"]
@@ -428,7 +438,8 @@ def gap_table(records: list[dict[str, Any]]) -> list[str]:
         lines.append(
             f"| {_label(r)} | {_f(rest.get('beach'), '.3f')} | {_f(rest.get('face'), '.3f')} | "
             f"{_f(flow.get('face'), '.3f')} | {_f(crest, '.3f')} | {_f(flow.get('basin'), '.3f')} "
-            f"| {_f(rest.get('basin_end'), '.3f')} | {_f(effective, '.2f')} |"
+            f"| {_f(rest.get('basin_end'), '.3f')} | {_f(effective, '.2f')} "
+            f"| {_f(r.get('toe_rest_level'), '+.4f')} |"
         )
     return lines
 
@@ -625,6 +636,16 @@ def main() -> None:
             record.write_text(json.dumps(analyse_run(folder), indent=1), encoding="utf-8")
             if folder.name.rsplit("_dx", 1)[0] in COMPARED:
                 snapshots_png(folder)
+    for record_path in sorted(RECORDS.glob("*.json")):
+        # records analysed before the toe's level at rest was kept: from the run's gauges alone
+        record = json.loads(record_path.read_text())
+        folder = STUDY_RUNS.get(record_path.stem, OUT / record_path.stem)
+        gauges_path = folder / "gauges.csv"
+        if "toe_rest_level" not in record and gauges_path.exists():
+            gauges = CsvSeries.load(gauges_path)
+            level = toe_rest_level(np.asarray(gauges.column("t")), np.asarray(gauges.column("toe")))
+            record["toe_rest_level"] = level
+            record_path.write_text(json.dumps(record, indent=1), encoding="utf-8")
     for name, folder in STUDY_RUNS.items():
         record = RECORDS / f"{name}.json"
         if folder.is_dir() and not record.exists():
