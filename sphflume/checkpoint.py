@@ -109,8 +109,9 @@ def read_checkpoint_case(path: str | Path) -> dict[str, Any]:
 
 
 def changed_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]:
-    """Dotted keys whose values differ between two case dicts."""
-    saved_flat, given_flat = _flatten(saved), _flatten(given)
+    """Dotted keys whose values differ between two case dicts, each read as the present
+    schema reads it: a key added since a run was saved, at its default, is no difference."""
+    saved_flat, given_flat = _flatten(_as_read_now(saved)), _flatten(_as_read_now(given))
     keys = sorted(set(saved_flat) | set(given_flat))
     return [k for k in keys if saved_flat.get(k) != given_flat.get(k)]
 
@@ -119,6 +120,17 @@ def incompatible_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]
     """Dotted keys whose values differ between the checkpoint's case and the given one,
     leaving out those a resume may change (RESUMABLE_CHANGES)."""
     return [k for k in changed_keys(saved, given) if not k.startswith(RESUMABLE_CHANGES)]
+
+
+def _as_read_now(case: dict[str, Any]) -> dict[str, Any]:
+    """The case dict with the present schema's defaults filled in (as it is, if it no longer
+    validates: then its keys themselves are the difference)."""
+    from sphflume.case.io import CaseError, case_to_dict, validate_case
+
+    try:
+        return json.loads(json.dumps(case_to_dict(validate_case(case))))
+    except CaseError:
+        return case
 
 
 def _flatten(tree: dict[str, Any], prefix: str = "") -> dict[str, Any]:

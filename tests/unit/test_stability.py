@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -268,6 +269,20 @@ def test_a_resume_may_change_duration_outputs_and_cfl_only() -> None:
     assert incompatible_keys(saved, longer) == []
     other = {"run": {"duration": 1.0}, "numerics": {"cfl": 0.2, "kernel": "quadratic"}}
     assert incompatible_keys(saved, other) == ["numerics.kernel"]
+
+
+def test_a_key_added_since_a_run_was_saved_is_no_difference_at_its_default(cases_dir) -> None:
+    """Runs saved before basin_drains, absorption or checkpoint_wall_interval existed are the
+    same case as today's reading of the file (batch skipped them as 'a different case')."""
+    from sphflume.case.io import case_to_dict, read_case
+
+    given = case_to_dict(read_case(cases_dir / "saville" / "config1.toml"))
+    saved = json.loads(json.dumps(given))
+    del saved["flume"]["shape"]["basin_drains"], saved["wavemaker"]["absorption"]
+    del saved["output"]["checkpoint_wall_interval"]
+    assert incompatible_keys(saved, given) == []
+    saved["flume"]["shape"]["basin_drains"] = True
+    assert incompatible_keys(saved, given) == ["flume.shape.basin_drains"]
 
 
 def test_a_draining_basin_removes_and_counts_the_water_in_it(cases_dir) -> None:
