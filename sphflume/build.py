@@ -251,7 +251,8 @@ def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None
             stroke = height / height_over_stroke
     else:
         height = stroke * height_over_stroke
-    return limits.WaveNumbers(height, period, depth, wavelength(period, depth, g), stroke)
+    order = getattr(wavemaker, "order", 1)
+    return limits.WaveNumbers(height, period, depth, wavelength(period, depth, g), stroke, order)
 
 
 def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
@@ -266,10 +267,14 @@ def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
     key = "wave_height" if wavemaker.wave_height is not None else "stroke"
     given = getattr(wavemaker, key)
     implied = "" if key == "wave_height" else f" (the stroke makes H = {waves.height:.4g} m)"
-    return [
+    problems = [
         Problem(f"wavemaker.{key}", given, f"H{implied} must be {reason}")
         for reason in limits.refusals(waves)
     ]
+    order_reason = limits.order_refusal(waves)
+    if order_reason:
+        problems.append(Problem("wavemaker.order", waves.order, order_reason))
+    return problems
 
 
 def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Problem]:
@@ -372,7 +377,11 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
         depth=depth,
         ramp_time=wavemaker.ramp_periods * wavemaker.period,
         g=case.fluid.gravity,
-        **({"periods": wavemaker.periods} if wavemaker.kind == "piston" else {}),
+        **(
+            {"periods": wavemaker.periods, "order": wavemaker.order}
+            if wavemaker.kind == "piston"
+            else {}
+        ),
     )
 
 
@@ -384,7 +393,7 @@ def _paddle_travel(motion: Any, profile: FlumeProfile, h: float) -> float:
     if isinstance(motion, FlexiblePistonMotion):
         excursion = float(motion.amplitude(depth))
     else:
-        excursion = 0.5 * motion.stroke
+        excursion = motion.excursion
     return excursion + 2.0 * h
 
 

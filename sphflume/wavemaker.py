@@ -16,6 +16,10 @@ References
 .. [3] J. D. Fenton and W. D. McKee, "On calculating the lengths of water waves",
    *Coastal Engineering* 14(6), 499-513, 1990 (explicit approximation of the wavenumber).
 .. [4] M. Gómez-Gesteira et al., *SPHysics user guide* (flexible-piston wavemaker), 2010.
+.. [5] O. S. Madsen, "On the generation of long waves", *Journal of Geophysical Research*
+   76(36), 8672-8683, 1971 (second-order piston motion), as quoted by C. Altomare et al.,
+   "Long-crested wave generation and absorption for SPH-based DualSPHysics model", *Coastal
+   Engineering* 127, 37-54, 2017, eq. 8.
 """
 
 from __future__ import annotations
@@ -33,12 +37,15 @@ __all__ = [
     "NoMotion",
     "PaddleMotion",
     "PistonMotion",
+    "SecondOrderPistonMotion",
+    "bound_second_harmonic",
     "flexible_displacement_amplitude",
     "flexible_displacement_profile",
     "make_motion",
     "piston_height_to_stroke",
     "ramp",
     "ramp_rate",
+    "second_order_displacement",
     "stroke_for_wave_height",
     "wavelength",
     "wavenumber",
@@ -204,6 +211,73 @@ def stroke_for_wave_height(wave_height: float, period: float, depth: float, g: f
     wave_height = _require_positive("wave_height", wave_height)
     k = wavenumber(period, depth, g)
     return wave_height / piston_height_to_stroke(k, depth)
+
+
+def second_order_displacement(wave_height: float, k: float, depth: float) -> float:
+    r"""Amplitude of Madsen's (1971) second-harmonic piston displacement [5]_.
+
+    A piston moving as :math:`(S/2)\sin\theta` (:math:`\theta = \omega t + \phi`) makes the
+    first-order wave and, at second order, a free wave of frequency :math:`2\omega` that
+    travels slower than the wave and beats with its bound (Stokes) harmonic along the flume.
+    Adding
+
+    .. math:: X_2 = \frac{H^2}{32 d}\left(\frac{3\cosh kd}{\sinh^3 kd}
+              - \frac{2}{m_1}\right)\sin 2\theta, \qquad m_1 = H/S \text{ (Biesel)},
+
+    to the motion cancels that free wave. The first term supplies the bound harmonic's mass
+    flux at the paddle, the second cancels the free wave the first-order motion's own
+    non-linearity (the moving boundary and the free surface at it) makes. In shallow water
+    (:math:`kd \to 0`) the bracket tends to :math:`3/(kd)^3`: the displacement of the
+    bound harmonic's flux alone. Valid where second-order Stokes theory is (Ursell number
+    :math:`H L^2/d^3` below about :math:`8\pi^2/3`).
+
+    Parameters
+    ----------
+    wave_height : float
+        Target wave height ``H`` [m], >= 0.
+    k : float
+        Wavenumber [rad/m], > 0.
+    depth : float
+        Still-water depth ``d`` at the paddle [m], > 0.
+
+    Returns
+    -------
+    float
+        The amplitude of :math:`X_2` [m], the factor of :math:`\sin 2\theta`.
+    """
+    wave_height = _require_non_negative("wave_height", wave_height)
+    kd = _require_positive("k", k) * _require_positive("depth", depth)
+    bracket = 3.0 * math.cosh(kd) / math.sinh(kd) ** 3 - 2.0 / piston_height_to_stroke(k, depth)
+    return wave_height**2 / (32.0 * depth) * bracket
+
+
+def bound_second_harmonic(wave_height: float, k: float, depth: float) -> float:
+    r"""Amplitude of the bound (Stokes) second harmonic of a regular wave ([1]_, ch. 11):
+
+    .. math:: \eta_2 = \frac{H^2 k}{16} \frac{\cosh kd\,(2 + \cosh 2kd)}{\sinh^3 kd}
+              \cos 2(kx - \omega t),
+
+    for the first-order wave :math:`(H/2)\cos(kx - \omega t)`: it sharpens the crests and
+    travels with the wave, at wavenumber :math:`2k`.
+
+    Parameters
+    ----------
+    wave_height : float
+        Wave height ``H`` [m], >= 0.
+    k : float
+        Wavenumber [rad/m], > 0.
+    depth : float
+        Still-water depth ``d`` [m], > 0.
+
+    Returns
+    -------
+    float
+        The amplitude of :math:`\eta_2` [m].
+    """
+    wave_height = _require_non_negative("wave_height", wave_height)
+    kd = _require_positive("k", k) * _require_positive("depth", depth)
+    shape = math.cosh(kd) * (2.0 + math.cosh(2.0 * kd)) / math.sinh(kd) ** 3
+    return wave_height**2 * k / 16.0 * shape
 
 
 def flexible_displacement_profile(
@@ -476,6 +550,74 @@ class PistonMotion:
         _, rate = self._signal(t)
         return _like_z(np.float64(0.5 * self.stroke * rate), z)
 
+    @property
+    def excursion(self) -> float:
+        """The largest displacement from rest [m]."""
+        return 0.5 * self.stroke
+
+    def envelope(self, t: float) -> tuple[float, float]:
+        """The ramp (or train) envelope at ``t`` and its time derivative."""
+        up, up_rate = _scalar_ramp(t, self.ramp_time)
+        if self.stop_time == math.inf:
+            return up, up_rate
+        down, down_rate = _scalar_ramp(t - self.stop_time + self.ramp_time, self.ramp_time)
+        return up * (1.0 - down), up_rate * (1.0 - down) - up * down_rate
+
+    def elevation(self, t: float, gain: float) -> float:
+        r"""The target wave's elevation at the paddle: the velocity over the gain
+        :math:`G = \omega/(H/S)` of linear theory."""
+        return float(self.velocity(t, 0.0)) / gain
+
+
+@dataclass(frozen=True)
+class SecondOrderPistonMotion:
+    r"""A piston with Madsen's second-order correction:
+    :math:`x_p = r(S/2)\sin\theta + r^2 a_2 \sin 2\theta`, :math:`\theta = \omega t + \phi`.
+
+    ``first`` is the first-order motion (its ramp ``r``, possibly a finite train);
+    ``amplitude`` is :math:`a_2` from :func:`second_order_displacement`, which scales as
+    :math:`H^2`, so it takes the envelope squared. ``bound_amplitude`` is the bound harmonic
+    the target wave carries (:func:`bound_second_harmonic`), for active absorption's target.
+    """
+
+    first: PistonMotion
+    amplitude: float
+    bound_amplitude: float
+
+    @property
+    def period(self) -> float:
+        return self.first.period
+
+    @property
+    def stroke(self) -> float:
+        return self.first.stroke
+
+    @property
+    def excursion(self) -> float:
+        return self.first.excursion + abs(self.amplitude)
+
+    def _second(self, t: float) -> tuple[float, float]:
+        """The second harmonic's displacement and velocity."""
+        e, e_rate = self.first.envelope(t)
+        angle = 2.0 * (self.first.omega * t + self.first.phase)
+        value = e * e * math.sin(angle)
+        rate = 2.0 * e * e_rate * math.sin(angle) + e * e * 2.0 * self.first.omega * math.cos(angle)
+        return self.amplitude * value, self.amplitude * rate
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        return self.first.displacement(t, z) + self._second(t)[0]
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        return self.first.velocity(t, z) + self._second(t)[1]
+
+    def elevation(self, t: float, gain: float) -> float:
+        r"""The target wave's elevation at the paddle: the first-order wave
+        :math:`(H/2) r \cos\theta` (the first-order velocity over the gain) and its bound
+        harmonic, in phase with it."""
+        e, _ = self.first.envelope(t)
+        angle = 2.0 * (self.first.omega * t + self.first.phase)
+        return self.first.elevation(t, gain) + self.bound_amplitude * e * e * math.cos(angle)
+
 
 @dataclass(frozen=True)
 class FlexiblePistonMotion:
@@ -553,7 +695,8 @@ def make_motion(
     phase: float = 0.0,
     g: float = G,
     periods: float | None = None,
-) -> PistonMotion | FlexiblePistonMotion | NoMotion:
+    order: int = 1,
+) -> PistonMotion | SecondOrderPistonMotion | FlexiblePistonMotion | NoMotion:
     """Build a paddle motion law from case parameters.
 
     Parameters
@@ -578,10 +721,12 @@ def make_motion(
         Gravitational acceleration [m/s^2].
     periods : float, optional
         Piston only: the length of a finite train in periods (default: endless).
+    order : {1, 2}, optional
+        Piston only: 2 adds Madsen's second-harmonic motion (:class:`SecondOrderPistonMotion`).
 
     Returns
     -------
-    PistonMotion or FlexiblePistonMotion or NoMotion
+    PistonMotion or SecondOrderPistonMotion or FlexiblePistonMotion or NoMotion
 
     Raises
     ------
@@ -594,14 +739,27 @@ def make_motion(
         if stroke is None:
             stroke = stroke_for_wave_height(wave_height, period, depth, g)
         stop_time = math.inf if periods is None else periods * period
-        return PistonMotion(
+        first = PistonMotion(
             stroke=stroke, period=period, ramp_time=ramp_time, phase=phase, stop_time=stop_time
+        )
+        if order == 1:
+            return first
+        if order != 2:
+            raise ValueError(f"piston: order must be 1 or 2, got {order!r}")
+        k = wavenumber(period, depth, g)
+        height = stroke * piston_height_to_stroke(k, depth)
+        return SecondOrderPistonMotion(
+            first,
+            amplitude=second_order_displacement(height, k, depth),
+            bound_amplitude=bound_second_harmonic(height, k, depth),
         )
     if kind == "flexible_piston":
         if wave_height is None:
             raise ValueError("flexible_piston: wave_height is required")
         if stroke is not None:
             raise ValueError("flexible_piston: stroke is not used, give wave_height only")
+        if order != 1:
+            raise ValueError("flexible_piston: only first-order generation (order 1)")
         return FlexiblePistonMotion(
             wave_height=wave_height,
             period=period,
@@ -642,8 +800,9 @@ class AbsorbingPiston:
 
     Parameters
     ----------
-    target : PistonMotion
-        The motion that makes the target wave.
+    target : PistonMotion or SecondOrderPistonMotion
+        The motion that makes the target wave (at second order the target elevation includes
+        the bound harmonic, which is not to be absorbed).
     gain : float
         :math:`G` [1/s].
     celerity : float
@@ -658,7 +817,7 @@ class AbsorbingPiston:
         :math:`\tau` [s] of the drift correction.
     """
 
-    target: PistonMotion
+    target: PistonMotion | SecondOrderPistonMotion
     gain: float
     celerity: float
     gauge_offset: float
@@ -686,7 +845,7 @@ class AbsorbingPiston:
     def target_elevation(self, t: float) -> float:
         """The target wave at the gauge: the elevation the target velocity makes, ``s/c``
         after it left the face."""
-        return float(self.target.velocity(t - self.delay, 0.0)) / self.gain
+        return self.target.elevation(t - self.delay, self.gain)
 
     def before_step(self, particles, t: float, dt: float) -> None:
         """Measure, and set the correction for the step from t."""

@@ -34,6 +34,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from sphflume.wavemaker import bound_second_harmonic, second_order_displacement
+
 MICHE_COEFFICIENT = 0.142
 STOKES_URSELL_LIMIT = 26.0
 STEEP_FRACTION_OF_MICHE = 0.8  # warn from this fraction of the breaking steepness on
@@ -49,6 +51,7 @@ class WaveNumbers:
     depth: float  # d at the paddle (m)
     wavelength: float  # L (m), linear dispersion
     stroke: float | None  # full piston stroke S (m), None for a flexible piston
+    order: int = 1  # of the paddle motion (wavemaker.order)
 
     @property
     def k_d(self) -> float:
@@ -105,6 +108,20 @@ def refusals(waves: WaveNumbers) -> list[str]:
     return reasons
 
 
+def order_refusal(waves: WaveNumbers) -> str | None:
+    """Why second-order generation cannot be asked for this wave (None when it can): Madsen's
+    correction is second-order Stokes theory, which holds below the Ursell number of about
+    8 pi^2 / 3 = 26; beyond it the correction grows as 1/(kd)^3 and makes a worse wave than
+    none."""
+    if waves.order == 2 and waves.ursell >= STOKES_URSELL_LIMIT:
+        return (
+            f"1 for this wave: second-order generation (Madsen 1971) holds for Stokes waves, "
+            f"Ursell number H L^2/d^3 below {STOKES_URSELL_LIMIT:g}, and this wave's is "
+            f"{waves.ursell:.3g} (a cnoidal wave)"
+        )
+    return None
+
+
 def notes(waves: WaveNumbers) -> tuple[list[str], list[str]]:
     """(facts, warnings) about the wave: what validate and run report before a run."""
     facts = [
@@ -116,16 +133,24 @@ def notes(waves: WaveNumbers) -> tuple[list[str], list[str]]:
     ]
     if waves.stroke is not None:
         facts.append(f"piston stroke needed (Biesel, first order): S = {waves.stroke:.4g} m")
+    if waves.order == 2:
+        k = 2.0 * math.pi / waves.wavelength
+        facts.append(
+            "second order (Madsen 1971): the paddle adds a2 sin(2 omega t), a2 = "
+            f"{second_order_displacement(waves.height, k, waves.depth):.4g} m; the bound "
+            f"harmonic is {bound_second_harmonic(waves.height, k, waves.depth):.3g} m"
+        )
     warnings = []
     if waves.steepness > STEEP_FRACTION_OF_MICHE * waves.breaking_steepness:
         warnings.append(
             f"the wave is {waves.steepness / waves.breaking_steepness:.0%} of Miche's breaking "
             "steepness at the paddle: it may break before it leaves the wavemaker"
         )
-    if waves.height_over_depth > STEEP_HEIGHT_OVER_DEPTH:
+    if waves.height_over_depth > STEEP_HEIGHT_OVER_DEPTH and waves.order == 1:
         warnings.append(
             f"H/d = {waves.height_over_depth:.2g} is large for first-order generation: expect "
-            "spurious free second harmonics and a wave that changes form along the flume"
+            "spurious free second harmonics and a wave that changes form along the flume "
+            "(wavemaker.order = 2 cancels them)"
         )
     if waves.ursell >= STOKES_URSELL_LIMIT:
         warnings.append(

@@ -245,6 +245,13 @@ class PistonWavemaker(_PaddleWaves):
         description="Length of the wave train in periods, the last ramp_periods of them "
         "ramping down; then the target is still water (default: waves for the whole run).",
     )
+    order: Literal[1, 2] = Field(
+        1,
+        description="Order of the paddle motion: 1 (Biesel's linear transfer) or 2, which adds "
+        "Madsen's (1971) second-harmonic motion so that the paddle makes no spurious free "
+        "second harmonic (Stokes waves only: refused for an Ursell number H L^2/d^3 of 26 or "
+        "more).",
+    )
     absorption: Literal["none", "active"] = Field(
         "none",
         description='"active": the paddle also absorbs the waves that come back to it, its '

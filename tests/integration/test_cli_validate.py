@@ -409,3 +409,19 @@ def test_console_script_end_to_end(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     info = json.loads(proc.stdout)
     assert abs(info["particles"]["total"] - PAPER_COUNTS[1]) <= 0.03 * PAPER_COUNTS[1]
+
+
+def test_second_order_generation_is_described_and_refused_beyond_stokes_waves() -> None:
+    info = validate_json(str(SAVILLE1), "--set", "wavemaker.order=2")["waves"]
+    assert any("second order (Madsen 1971): the paddle adds a2" in fact for fact in info["facts"])
+    assert info["warnings"] == []  # the H/d warning is of first-order generation
+    longer = ("--set", "wavemaker.order=2", "--set", "wavemaker.period=8")
+    code, _, stderr = validate(str(SAVILLE1), *longer)
+    assert code == EXIT_INVALID
+    assert (
+        "  - wavemaker.order = 2: 1 for this wave: second-order generation (Madsen 1971) holds "
+        "for Stokes waves, Ursell number H L^2/d^3 below 26, and this wave's is 65.4 (a "
+        "cnoidal wave)" in stderr
+    ), stderr
+    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.order=3")
+    assert code == EXIT_INVALID and "wavemaker.order = 3" in stderr, stderr

@@ -425,3 +425,112 @@ def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() 
         absorber.t0,
         absorber.mean,
     )
+
+
+# --------------------------------------------------------------------------------------------
+# second-order generation
+# --------------------------------------------------------------------------------------------
+def test_bound_harmonic_has_stokes_deep_and_shallow_limits() -> None:
+    from sphflume.wavemaker import bound_second_harmonic
+
+    H, k = 0.1, 2.0
+    # deep water: (1/2) k a^2, a = H/2 (Stokes 1847)
+    assert bound_second_harmonic(H, k, 50.0) == pytest.approx(0.5 * k * (H / 2) ** 2, rel=1e-12)
+    # shallow water: 3 H^2 / (16 k^2 d^3)
+    d = 0.002
+    assert bound_second_harmonic(H, k, d) == pytest.approx(3 * H**2 / (16 * k**2 * d**3), rel=1e-4)
+
+
+def test_madsen_displacement_matches_its_formula_and_shallow_limit() -> None:
+    from sphflume.wavemaker import second_order_displacement
+
+    H, d, kd = 0.08, 0.4, 0.7
+    k = kd / d
+    m1 = 2 * (math.cosh(2 * kd) - 1) / (math.sinh(2 * kd) + 2 * kd)
+    expected = H**2 / (32 * d) * (3 * math.cosh(kd) / math.sinh(kd) ** 3 - 2 / m1)
+    assert second_order_displacement(H, k, d) == pytest.approx(expected, rel=1e-12)
+    assert second_order_displacement(H, k, d) == pytest.approx(0.002877, rel=1e-3)
+    # shallow water: the bracket tends to 3/(kd)^3 - 2/(kd)
+    kd = 1e-2
+    assert second_order_displacement(H, kd / d, d) == pytest.approx(
+        H**2 / (32 * d) * (3 / kd**3), rel=1e-3
+    )
+
+
+def _second_order(stop_time: float = math.inf):
+    return make_motion(
+        "piston",
+        wave_height=0.08,
+        period=1.951,
+        depth=0.4,
+        ramp_time=3.9,
+        order=2,
+        periods=None if stop_time == math.inf else stop_time / 1.951,
+    )
+
+
+def test_second_order_piston_adds_the_harmonic_squared_envelope_and_exact_velocity() -> None:
+    from sphflume.wavemaker import SecondOrderPistonMotion, second_order_displacement
+
+    motion = _second_order()
+    assert isinstance(motion, SecondOrderPistonMotion)
+    k = wavenumber(1.951, 0.4)
+    a2 = second_order_displacement(0.08, k, 0.4)
+    assert motion.amplitude == pytest.approx(a2)
+    omega = 2 * math.pi / 1.951
+    for t in (5.0, 9.3):  # after the ramp: the two harmonics exactly
+        expected = 0.5 * motion.stroke * math.sin(omega * t) + a2 * math.sin(2 * omega * t)
+        assert motion.displacement(t, 0.0) == pytest.approx(expected, abs=1e-15)
+    r = ramp(1.5, 3.9)
+    first = make_motion("piston", wave_height=0.08, period=1.951, depth=0.4, ramp_time=3.9)
+    assert motion.displacement(1.5, 0.0) - first.displacement(1.5, 0.0) == pytest.approx(
+        r * r * a2 * math.sin(2 * omega * 1.5)
+    )
+    assert motion.excursion == pytest.approx(0.5 * motion.stroke + a2)
+    eps = 1e-6
+    train = _second_order(stop_time=8 * 1.951)
+    for m in (motion, train):
+        for t in (0.7, 2.2, 3.8, 6.1, 14.0, 15.2):
+            slope = (m.displacement(t + eps, 0.0) - m.displacement(t - eps, 0.0)) / (2 * eps)
+            assert m.velocity(t, 0.0) == pytest.approx(slope, abs=1e-7)
+    assert train.displacement(20.0, 0.0) == 0.0 and train.velocity(20.0, 0.0) == 0.0
+
+
+def test_first_order_is_the_same_motion_as_before_and_flexible_has_no_second_order() -> None:
+    first = make_motion("piston", wave_height=0.08, period=1.951, depth=0.4, ramp_time=3.9)
+    assert type(first) is PistonMotion
+    assert first == make_motion(
+        "piston", wave_height=0.08, period=1.951, depth=0.4, ramp_time=3.9, order=1
+    )
+    with pytest.raises(ValueError, match="only first-order"):
+        make_motion(
+            "flexible_piston", wave_height=0.08, period=2.0, depth=0.4, ramp_time=1.0, order=2
+        )
+    with pytest.raises(ValueError, match="order must be 1 or 2"):
+        make_motion("piston", wave_height=0.08, period=2.0, depth=0.4, ramp_time=1.0, order=3)
+
+
+def test_a_second_order_absorber_takes_the_bound_harmonic_as_part_of_its_target() -> None:
+    from sphflume.wavemaker import AbsorbingPiston
+
+    motion = _second_order()
+    gain = 2 * math.pi / 1.951 / (0.08 / motion.stroke)
+    box = {}
+    absorber = AbsorbingPiston(motion, gain, 1.84, 0.06, 0.0, lambda p, x0: box["eta"], 1e9)
+    omega = 2 * math.pi / 1.951
+    dt = 0.002
+    for k in range(3000):
+        t = k * dt
+        t_left = t - absorber.delay
+        e = ramp(t_left, 3.9)
+        # the first-order wave and its bound harmonic (H^2 k / 16 ..., in phase with the
+        # crests): nothing to absorb
+        box["eta"] = motion.first.elevation(t_left, gain) + motion.bound_amplitude * e * e * (
+            math.cos(2 * omega * t_left)
+        )
+        absorber.before_step(None, t, dt)
+        assert abs(absorber.offset_rate) < 1e-12
+    # after the ramp the first-order part is (H/2) cos(theta), crests where the bound
+    # harmonic has its own
+    t = 7.0
+    assert motion.first.elevation(t, gain) == pytest.approx(0.04 * math.cos(omega * t))
