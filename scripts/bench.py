@@ -32,7 +32,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -165,47 +164,10 @@ def run_worker(key: str, threads: int, steps: int, repeats: int) -> dict:
 
 
 def machine(outputs: tuple[str, ...] = ()) -> dict:
-    """CPU, commit and library versions; `outputs` are paths a script writes itself (its
-    results), which do not count as uncommitted changes to the code that produced them."""
-    model = platform.processor() or "unknown CPU"
-    physical = None
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            key, _, value = line.partition(":")
-            if key.strip() == "model name":
-                model = value.strip()
-            elif key.strip() == "cpu cores" and physical is None:
-                physical = int(value)
-    except OSError:
-        pass
-    try:
-        commit = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-            check=True,
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no", "--", "."]
-            + [f":(exclude){path}" for path in outputs],
-            cwd=ROOT,
-            capture_output=True,
-            text=True,
-        ).stdout.strip()
-        commit += " (with uncommitted changes)" if dirty else ""
-    except (OSError, subprocess.CalledProcessError):
-        commit = "unknown"
-    import numba
+    """CPU, commit and library versions (sphflume.machine.describe) of this checkout."""
+    from sphflume.machine import describe
 
-    return {
-        "cpu": model,
-        "logical_cpus": os.cpu_count(),
-        "cores": physical,
-        "commit": commit,
-        "python": platform.python_version(),
-        "numba": numba.__version__,
-    }
+    return describe(outputs, ROOT)
 
 
 def markdown(info: dict, rows: list[tuple[Scene, str, dict]], steps: int, repeats: int) -> str:

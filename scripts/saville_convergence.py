@@ -37,7 +37,6 @@ import sys
 import time
 from collections import defaultdict
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +50,12 @@ from sphflume import batch  # noqa: E402
 from sphflume.diagnostics.overtopping import EVENTS_CONVENTION, WINDOW_CONVENTION  # noqa: E402
 from sphflume.diagnostics.reanalysis import reanalyse  # noqa: E402
 from sphflume.output.atomic import atomic_write_bytes, atomic_write_text  # noqa: E402
+from sphflume.studies.resolution import (  # noqa: E402  (the study's judgement, shared)
+    ORDER_RANGE,
+    Extrapolation,
+    richardson,
+    spacing_for_change,
+)
 
 CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
 DEFAULT_DX = "0.1,0.075,0.05"
@@ -76,74 +81,6 @@ STUDY_FILE = "study.json"
 # checkpoints, are not): the summary and the CSV series it was computed from (`sphflume
 # reanalyse` recomputes it from them).
 KEPT_FILES = ("summary.json", "gauges.csv", "overtopping.csv", "pressures.csv")
-# The observed order from three resolutions is trusted in this range; outside it (or with two
-# resolutions, or non-monotone results) the extrapolation assumes --assumed-order.
-ORDER_RANGE = (0.5, 4.0)
-
-
-@dataclass(frozen=True)
-class Extrapolation:
-    """Richardson's estimate of the dx -> 0 value: Q*(dx) = value + C dx^order."""
-
-    value: float | None
-    order: float | None
-    observed: bool
-    note: str
-
-
-def richardson(dx: Sequence[float], q: Sequence[float], assumed_order: float = 1.0):
-    """Extrapolate to dx -> 0 from the finest three (or two) resolutions.
-
-    Three resolutions give the observed order p from
-    (q1 - q2) / (q2 - q3) = (dx1^p - dx2^p) / (dx2^p - dx3^p), which holds for any ratio of
-    spacings; then value = q3 - (q2 - q3) dx3^p / (dx2^p - dx3^p).
-    """
-    pairs = sorted(
-        ((d, v) for d, v in zip(dx, q, strict=True) if v is not None and math.isfinite(v)),
-        reverse=True,
-    )
-    if len(pairs) < 2:
-        return Extrapolation(None, None, False, "fewer than two resolutions")
-    note = ""
-    if len(pairs) >= 3:
-        (h1, q1), (h2, q2), (h3, q3) = pairs[-3:]
-        order, why_not = _observed_order(h1, h2, h3, q1, q2, q3)
-        if order is not None:
-            value = q3 - (q2 - q3) * h3**order / (h2**order - h3**order)
-            return Extrapolation(value, order, True, "observed order, finest three")
-        note = "no observed order in [{:g}, {:g}] ({}); ".format(*ORDER_RANGE, why_not)
-    (h2, q2), (h3, q3) = pairs[-2:]
-    p = assumed_order
-    value = q3 - (q2 - q3) * h3**p / (h2**p - h3**p)
-    note += f"assumed order {p:g}, finest two"
-    if value <= 0.0:  # a discharge cannot be negative: the resolutions are not in range
-        return Extrapolation(None, p, False, note + f" gave {value:.2g}: not usable")
-    return Extrapolation(value, p, False, note)
-
-
-def _observed_order(h1, h2, h3, q1, q2, q3) -> tuple[float | None, str]:
-    """The order p of Q*(dx) = value + C dx^p through three resolutions, or None and why not."""
-    if q2 == q3 or (q1 - q2) / (q2 - q3) <= 0.0:
-        return None, "non-monotone in dx"
-    ratio = (q1 - q2) / (q2 - q3)
-
-    def excess(p: float) -> float:  # increasing in p for h1 > h2 > h3
-        return (h1**p - h2**p) / (h2**p - h3**p) - ratio
-
-    low, high = ORDER_RANGE
-    if excess(low) > 0.0:
-        return None, (
-            "the change does not shrink as dx is refined: these resolutions are not yet in "
-            "the asymptotic range"
-        )
-    if excess(high) < 0.0:
-        return None, f"observed order above {high:g}"
-    for _ in range(100):
-        middle = 0.5 * (low + high)
-        low, high = (middle, high) if excess(middle) < 0.0 else (low, middle)
-    return 0.5 * (low + high), ""
-
-
 def analyse(table: Sequence[dict[str, Any]], assumed_order: float = 1.0) -> dict[str, Any]:
     """Per configuration: the extrapolation and each resolution's error against the laboratory
     value (where the case cites one) or else against the extrapolated value."""
@@ -349,29 +286,6 @@ def convergence_lines(case: str, q: dict[float, float], item: dict[str, Any]) ->
         if row["dx_m"] is not None and (not spacings or row["dx_m"] < spacings[0]):
             lines.append(f"  dx = {row['dx_m']:g} m not finished: {row['status']} {row['message']}")
     return lines
-
-
-def spacing_for_change(
-    extrapolation: Extrapolation, dx: float, q: float, ratio: float, limit: float = 0.10
-) -> float | None:
-    """The largest spacing at which refining by ``ratio`` changes Q* by less than ``limit``,
-    by the fit Q*(dx) = value + C dx^order through the finest result (dx, q)."""
-    if extrapolation.value is None or extrapolation.order is None:
-        return None
-    value, order = extrapolation.value, extrapolation.order
-    coefficient = (q - value) / dx**order
-
-    def change(spacing: float) -> float:
-        fine = coefficient * spacing**order
-        return abs(coefficient * (ratio * spacing) ** order - fine) / abs(value + fine)
-
-    low, high = dx * 1e-3, dx  # the change shrinks with the spacing
-    if change(low) >= limit:
-        return None
-    for _ in range(100):
-        middle = math.sqrt(low * high)
-        low, high = (middle, high) if change(middle) < limit else (low, middle)
-    return low
 
 
 def needed_resolution(

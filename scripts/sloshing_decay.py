@@ -2,7 +2,7 @@
 
 The tank is one wavelength of the flat flume's wave long (d = 0.4 m, T = 1.2 s, L = 1.94 m,
 kd = 1.30) and starts with the linear-theory velocity of its first symmetric mode (see
-:mod:`sphflume.diagnostics.standing_wave`). Reports the mode's amplitude at each half period
+:mod:`sphflume.studies.standing_wave`). Reports the mode's amplitude at each half period
 (from the velocity field's projection on the mode), the decay per period of a log-linear fit
 and the period against linear theory. A run at dx = 0.02 m takes half a minute on one thread.
 
@@ -21,7 +21,7 @@ import numpy as np
 
 from sphflume.build import build_setup
 from sphflume.case.io import validate_case
-from sphflume.diagnostics.standing_wave import peaks, run_standing_wave, tank_case
+from sphflume.studies.standing_wave import peaks, run_standing_wave, tank_case
 from sphflume.wavemaker import wavenumber
 
 DEPTH, PERIOD = 0.4, 1.2

@@ -670,6 +670,17 @@ def _drained(setup: Setup, model: Model) -> dict[str, Any]:
     }
 
 
+def _fluid_extent(model: Model) -> dict[str, float | None]:
+    """Where the fluid in the domain reaches at the end of the run: a dam break's surge
+    front is x_max_m (the quantity of a resolution study, `sphflume study`)."""
+    p = model.particles
+    fluid = p.kind == FLUID
+    if not fluid.any():
+        return {"x_min_m": None, "x_max_m": None, "z_max_m": None}
+    x, z = p.x[fluid], p.z[fluid]
+    return {"x_min_m": float(x.min()), "x_max_m": float(x.max()), "z_max_m": float(z.max())}
+
+
 def _progress_info(t: float, dt: float, steps: int, wall: float) -> str:
     return f"t={t:.3f} s  dt={dt:.2e} s  {steps / max(wall, 1e-9):.0f} steps/s"
 
@@ -711,6 +722,7 @@ def _summary(
             ),
             **_drained(setup, model),
         },
+        "fluid_extent": _fluid_extent(model),
         "stability": sim.monitor.summary(),
         "resume": {"resumes": sim.resumes, "resumed_from_s": sim.resumed_from},
         "snapshots": len(sim.snapshots.entries),

@@ -359,11 +359,34 @@ class Run(Section):
 
 
 class Reference(Section):
-    quantity: Literal["dimensionless_overtopping"] = Field(
-        "dimensionless_overtopping", description="What the value is: Q/(H sqrt(g H))."
+    quantity: str = Field(
+        "q_star",
+        description="What the value is: q_star (Q/(H sqrt(g H)); also spelt "
+        "dimensionless_overtopping), gauge:NAME:height, probe:NAME:max, or a dotted path to a "
+        "number in summary.json (e.g. fluid_extent.x_max_m); see `sphflume study`.",
     )
     value: PositiveFloat = Field(description="Reference value.")
     source: str = Field(min_length=1, description="Citation of the reference value.")
+    measures: str | None = Field(
+        None, description="What the value measures, in words (shown beside it by a study)."
+    )
+
+    @field_validator("quantity")
+    @classmethod
+    def _known_quantity(cls, value: str) -> str:
+        from sphflume.studies.quantities import QuantityError, parse_quantity
+
+        try:
+            parse_quantity(value)
+        except QuantityError as error:
+            raise ValueError(str(error)) from None
+        return value
+
+    @property
+    def is_q_star(self) -> bool:
+        from sphflume.studies.quantities import parse_quantity
+
+        return parse_quantity(self.quantity).kind == "q_star"
 
 
 class Case(Section):

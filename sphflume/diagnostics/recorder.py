@@ -222,7 +222,7 @@ def overtopping_block(
         block["eurotop_2018_q_star"] = eurotop_2018(
             wave_height, period, shape.structure_slope, shape.crest_freeboard, setup.g
         )
-    if case.reference is not None:
+    if case.reference is not None and case.reference.is_q_star:
         block["reference"] = {"value": case.reference.value, "source": case.reference.source}
         if result.q_star is not None:
             block["relative_error"] = (result.q_star - case.reference.value) / (

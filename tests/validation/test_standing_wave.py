@@ -14,7 +14,7 @@ import pytest
 
 from sphflume.build import build_setup
 from sphflume.case.io import validate_case
-from sphflume.diagnostics.standing_wave import peaks, run_standing_wave, tank_case
+from sphflume.studies.standing_wave import peaks, run_standing_wave, tank_case
 
 pytestmark = pytest.mark.validation
 
