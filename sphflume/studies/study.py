@@ -260,6 +260,12 @@ def _case_lines(case: str, item: dict[str, Any]) -> list[str]:
     if reference is not None:
         measures = f", {reference['measures']}" if reference.get("measures") else ""
         lines.append(f"- reference: {reference['value']:.5g}{measures} ({reference['source']})")
+        if e["value"] is not None:
+            error = (e["value"] - reference["value"]) / reference["value"]
+            lines.append(
+                f"- the extrapolated value against the reference: {error:+.2%} (what no finer "
+                "spacing removes: the model's own error, or the reference's)"
+            )
     else:
         lines.append(
             "- reference: none cited for this quantity; errors are against the extrapolation"

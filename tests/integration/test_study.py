@@ -80,6 +80,8 @@ def test_the_page_numbers_are_the_runs_numbers(study) -> None:
     assert item["target"]["change"] == pytest.approx(change)
     assert item["target"]["limit"] == 0.05
     assert "Martin & Moyce (1952)" in page and "surge front position" in page
+    beyond = (expected.value - REFERENCE) / REFERENCE
+    assert f"the extrapolated value against the reference: {beyond:+.2%}" in page
     assert data["machine"]["cpu"] and data["commit"]
 
 
