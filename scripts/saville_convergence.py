@@ -81,6 +81,8 @@ STUDY_FILE = "study.json"
 # checkpoints, are not): the summary and the CSV series it was computed from (`sphflume
 # reanalyse` recomputes it from them).
 KEPT_FILES = ("summary.json", "gauges.csv", "overtopping.csv", "pressures.csv")
+
+
 def analyse(table: Sequence[dict[str, Any]], assumed_order: float = 1.0) -> dict[str, Any]:
     """Per configuration: the extrapolation and each resolution's error against the laboratory
     value (where the case cites one) or else against the extrapolated value."""
