@@ -56,6 +56,7 @@ from sphflume.studies.resolution import (  # noqa: E402  (the study's judgement,
     richardson,
     spacing_for_change,
 )
+from sphflume.studies.study import draw_error_against_wall_time  # noqa: E402
 
 CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
 DEFAULT_DX = "0.1,0.075,0.05"
@@ -123,26 +124,8 @@ def plot_errors(analysis: dict[str, Any], path: Path) -> Path:
     figure = Figure(figsize=(12, 4.5), layout="constrained")
     convergence, cost = figure.subplots(1, 2)
     _plot_convergence(convergence, analysis)
-    for case, item in analysis.items():
-        points = [
-            (r["wall_time_s"], abs(r["error"]), r["dx_m"])
-            for r in item["rows"]
-            if r["error"] is not None and r["wall_time_s"] and r["error"] != 0.0
-        ]
-        if not points:
-            continue
-        wall, error, dx = zip(*points, strict=True)
-        cost.plot(wall, [100 * e for e in error], "o-", label=f"{case} (vs {item['against']})")
-        for w, e, d in points:
-            cost.annotate(f"{d:g}", (w, 100 * e), textcoords="offset points", xytext=(4, 4), size=7)
-    cost.set_xscale("log")
-    cost.set_yscale("log")
-    cost.set_xlabel("wall time (s)")
-    cost.set_ylabel("|error of Q*| (%)")
-    cost.set_title("error against wall time (points labelled by dx in m)")
-    cost.grid(alpha=0.3, which="both")
-    if cost.lines:
-        cost.legend(fontsize=8)
+    cases = {case: (item["rows"], item["against"]) for case, item in analysis.items()}
+    draw_error_against_wall_time(cost, cases, "|error of Q*| (%)")
     figure.suptitle("Saville overtopping: resolution study")
     figure.savefig(path, dpi=120)
     return path

@@ -20,11 +20,9 @@ writes docs/validation/wavemaker_absorption.md.
 
 from __future__ import annotations
 
-import argparse
 import json
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import meshio
@@ -34,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
+from validation_runs import run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
 from sphflume.wavemaker import wavenumber  # noqa: E402
@@ -170,18 +169,7 @@ def standing_height() -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--collect", action="store_true")
-    args = parser.parse_args()
-    if not args.collect:
-        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            for line in pool.map(lambda n: run(n, args.threads), RUNS):
-                print(line, flush=True)
-    PAGE.parent.mkdir(parents=True, exist_ok=True)
-    PAGE.write_text(page(), encoding="utf-8")
-    print(f"wrote {PAGE.relative_to(ROOT)}")
+    run_then_write(__doc__.split("\n\n")[0], RUNS, run, PAGE, page, ROOT)
 
 
 if __name__ == "__main__":

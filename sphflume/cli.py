@@ -264,6 +264,21 @@ def _check_path(problem: str | None, option: str | None = None) -> None:
         _fail_usage(f"{option}: {problem}" if option else problem)
 
 
+# the options a batch and a study share
+JobsOption = Annotated[
+    int | None, typer.Option(help="Cases run at once (default: cases or cores).", min=1)
+]
+ThreadsOption = Annotated[
+    int | None, typer.Option(help="Threads per case (default: cores / jobs).", min=1)
+]
+SchedulerOption = Annotated[
+    str | None,
+    typer.Option(help="Dask scheduler address (tcp://host:8786): run the batch there."),
+]
+OverwriteOption = Annotated[
+    bool, typer.Option(help="Run every case again, replacing earlier runs in its folder.")
+]
+
 EXIT_CASES_FAILED = 1
 EXIT_INTERRUPTED = 130
 
@@ -297,19 +312,10 @@ def batch(
             help="Run every case for each value: KEY=V1,V2,... (several sweeps combine).",
         ),
     ] = None,
-    jobs: Annotated[
-        int | None, typer.Option(help="Cases run at once (default: cases or cores).", min=1)
-    ] = None,
-    threads: Annotated[
-        int | None, typer.Option(help="Threads per case (default: cores / jobs).", min=1)
-    ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option(help="Dask scheduler address (tcp://host:8786): run the batch there."),
-    ] = None,
-    overwrite: Annotated[
-        bool, typer.Option(help="Run every case again, replacing earlier runs in its folder.")
-    ] = False,
+    jobs: JobsOption = None,
+    threads: ThreadsOption = None,
+    scheduler: SchedulerOption = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Run many cases (or one over a sweep) in parallel; gather their summaries into a table."""
     table = _run_batch(case_paths, out_dir, overrides, sweeps, jobs, threads, scheduler, overwrite)
@@ -473,19 +479,10 @@ def study(
         float, typer.Option(help="Richardson order where the runs show none.", min=0.1)
     ] = 1.0,
     overrides: SetOption = None,
-    jobs: Annotated[
-        int | None, typer.Option(help="Cases run at once (default: cases or cores).", min=1)
-    ] = None,
-    threads: Annotated[
-        int | None, typer.Option(help="Threads per case (default: cores / jobs).", min=1)
-    ] = None,
-    scheduler: Annotated[
-        str | None,
-        typer.Option(help="Dask scheduler address (tcp://host:8786): run the batch there."),
-    ] = None,
-    overwrite: Annotated[
-        bool, typer.Option(help="Run every case again, replacing earlier runs in its folder.")
-    ] = False,
+    jobs: JobsOption = None,
+    threads: ThreadsOption = None,
+    scheduler: SchedulerOption = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """How fine must dx be? Run the cases over the spacings, extrapolate the quantity to
     dx -> 0 and write its error against wall time (DIR/STUDY.md, study.json, PNG)."""

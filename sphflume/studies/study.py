@@ -293,35 +293,42 @@ def _case_lines(case: str, item: dict[str, Any]) -> list[str]:
 
 def plot(data: dict[str, Any], path: Path) -> Path:
     """|error| against wall time per case, points labelled by dx."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
     figure = Figure(figsize=(6.5, 4.5), layout="constrained")
     ax = figure.subplots()
-    for case, item in data["cases"].items():
+    cases = {case: (item["runs"], item["against"]) for case, item in data["cases"].items()}
+    draw_error_against_wall_time(ax, cases, f"|error| of {data['quantity']} (%)")
+    ax.title.set_fontsize(10)
+    figure.savefig(path, dpi=110)
+    return path
+
+
+def draw_error_against_wall_time(
+    ax: Any, cases: dict[str, tuple[Sequence[dict[str, Any]], str]], ylabel: str
+) -> None:
+    """|error| against wall time on log axes, a line per case (its rows, what the error is
+    against), each point labelled by its dx."""
+    for case, (rows, against) in cases.items():
         points = [
             (r["wall_time_s"], abs(r["error"]), r["dx_m"])
-            for r in item["runs"]
+            for r in rows
             if r["error"] is not None and r["wall_time_s"] and r["error"] != 0.0
         ]
         if not points:
             continue
         wall, error, _ = zip(*points, strict=True)
-        ax.plot(wall, [100 * e for e in error], "o-", label=f"{case} (vs {item['against']})")
+        ax.plot(wall, [100 * e for e in error], "o-", label=f"{case} (vs {against})")
         for w, e, d in points:
             ax.annotate(f"{d:g}", (w, 100 * e), textcoords="offset points", xytext=(4, 4), size=7)
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlabel("wall time (s)")
-    ax.set_ylabel(f"|error| of {data['quantity']} (%)")
-    ax.set_title("error against wall time (points labelled by dx in m)", fontsize=10)
+    ax.set_ylabel(ylabel)
+    ax.set_title("error against wall time (points labelled by dx in m)")
     ax.grid(alpha=0.3, which="both")
     if ax.lines:
         ax.legend(fontsize=8)
-    figure.savefig(path, dpi=110)
-    return path
 
 
 def write_study(

@@ -292,3 +292,19 @@ def test_convergence_is_checked_at_each_configurations_finest_spacings(study) ->
     assert f"saville_config1: Q* changes by +0.5% from dx = 0.075 m to 0.05 m {finer}" in text
     assert f"saville_config3: Q* changes by +0.5% from dx = 0.1 m to 0.075 m {finer}" in text
     assert "dx = 0.05 m not finished: interrupted at t = 20 s" in text
+
+
+def test_the_committed_page_is_what_the_kept_results_give(study, tmp_path, capsys) -> None:
+    """The page rebuilt from cases/saville/results (no runs) has the committed page's numbers:
+    only the lines naming the commit and dates of the writing differ."""
+    root = SCRIPT.parents[1]
+    page = tmp_path / "VALIDATION.md"
+    code = study.main(["--collect", "--out", str(tmp_path / "out"), "--page", str(page)])
+    assert code == 0
+
+    def numbers(text: str) -> list[str]:
+        skipped = ("commit", "written", "Written")
+        return [line for line in text.splitlines() if not any(s in line for s in skipped)]
+
+    committed = (root / "cases" / "saville" / "VALIDATION.md").read_text(encoding="utf-8")
+    assert numbers(page.read_text(encoding="utf-8")) == numbers(committed)

@@ -1,0 +1,31 @@
+"""What the scripts of a validation page share: run the named runs a few at a time (each in
+its own `sphflume run`), then write the page from their folders; `--collect` only writes it."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable, Iterable
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+
+def run_then_write(
+    description: str,
+    names: Iterable,
+    run: Callable[[object, int], str],
+    page_path: Path,
+    page: Callable[[], str],
+    root: Path,
+) -> None:
+    parser = argparse.ArgumentParser(description=description)
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--collect", action="store_true")
+    args = parser.parse_args()
+    if not args.collect:
+        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            for line in pool.map(lambda name: run(name, args.threads), list(names)):
+                print(line, flush=True)
+    page_path.parent.mkdir(parents=True, exist_ok=True)
+    page_path.write_text(page(), encoding="utf-8")
+    print(f"wrote {page_path.relative_to(root)}")
