@@ -43,23 +43,9 @@ def reanalyse(folder: str | Path, waves: tuple[int, int] | None = None) -> Reana
     ``overtopping.first_wave`` and ``last_wave``."""
     folder = Path(folder)
     summary = _read_summary(folder)
-    source = str(folder / "summary.json")
-    try:
-        setup = build_setup(validate_case(summary["inputs"], source), source)
-    except (KeyError, CaseError) as error:
-        raise ReanalysisError(f"{source}: no valid case inputs ({error})") from None
-    line_path = folder / "overtopping.csv"
-    if not line_path.exists():
-        raise ReanalysisError(f"{line_path} not found: the case has no overtopping line")
-    line = CsvSeries.load(line_path).to_array()
-    if line.size == 0:
-        raise ReanalysisError(f"{line_path} holds no samples")
-    gauges_path = folder / "gauges.csv"
-    gauges = CsvSeries.load(gauges_path) if gauges_path.exists() else None
-    toe, offshore = gauge_columns(gauges)
+    block, t_last = overtopping_of(folder, summary, waves)
     previous = summary.get("overtopping") or {}
-    block = overtopping_block(setup, line, toe, offshore, waves)
-    warning = _unfinished(summary, float(line[-1, 0]))
+    warning = _unfinished(summary, t_last)
     block["reanalysed"] = {
         "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
         "sphflume_version": __version__,
@@ -77,6 +63,30 @@ def reanalyse(folder: str | Path, waves: tuple[int, int] | None = None) -> Reana
         _window(block),
         warning,
     )
+
+
+def overtopping_of(
+    folder: str | Path, summary: dict | None = None, waves: tuple[int, int] | None = None
+) -> tuple[dict, float]:
+    """The overtopping block this version computes from a run's series (for the window of
+    ``waves``, else the case's), and the series' last time; nothing is written."""
+    folder = Path(folder)
+    summary = _read_summary(folder) if summary is None else summary
+    source = str(folder / "summary.json")
+    try:
+        setup = build_setup(validate_case(summary["inputs"], source), source)
+    except (KeyError, CaseError) as error:
+        raise ReanalysisError(f"{source}: no valid case inputs ({error})") from None
+    line_path = folder / "overtopping.csv"
+    if not line_path.exists():
+        raise ReanalysisError(f"{line_path} not found: the case has no overtopping line")
+    line = CsvSeries.load(line_path).to_array()
+    if line.size == 0:
+        raise ReanalysisError(f"{line_path} holds no samples")
+    gauges_path = folder / "gauges.csv"
+    gauges = CsvSeries.load(gauges_path) if gauges_path.exists() else None
+    toe, offshore = gauge_columns(gauges)
+    return overtopping_block(setup, line, toe, offshore, waves), float(line[-1, 0])
 
 
 def _unfinished(summary: dict, t_last: float) -> str | None:

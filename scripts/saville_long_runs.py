@@ -1,0 +1,159 @@
+"""Saville overtopping over 20 waves: the absorbing, second-order piston and a draining basin.
+
+Each run is a shipped Saville configuration (cases/saville/configN.toml) with
+``wavemaker.absorption = "active"``, ``wavemaker.order = 2``, ``flume.shape.basin_drains = true``,
+``run.duration = 106`` and ``overtopping.last_wave = 20`` (the 20th wave's start is reached by
+about t = 100 s). The page lists, per run, each wave's overtopped volume and the wave height
+at the offshore gauge (x = 7 m; max - min of the wave, incident and reflected together: the
+separation of the two is issue 16's), the mean and standard deviation of the volumes of waves
+2-20, Q* over waves 2-6 against waves 2-20, and what the draining basin removed and the fall
+of the still-water level it implies (the drained water is not returned to the flume).
+
+    python scripts/saville_long_runs.py --runs 1:0.1 [--threads 1] [--jobs 2]
+    python scripts/saville_long_runs.py --collect      # the page from runs/saville_long
+
+writes docs/validation/saville_long_runs.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from bench import machine  # noqa: E402
+
+from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
+
+OUT = ROOT / "runs" / "saville_long"
+PAGE = ROOT / "docs" / "validation" / "saville_long_runs.md"
+SETTINGS = (
+    'wavemaker.absorption="active"',
+    "wavemaker.order=2",
+    "flume.shape.basin_drains=true",
+    "run.duration=106",
+    "overtopping.last_wave=20",
+)
+TARGET_HEIGHT = 1.0
+
+
+def folder(config: int, dx: float) -> Path:
+    return OUT / f"config{config}_dx{dx:g}"
+
+
+def run(spec: tuple[int, float], threads: int) -> str:
+    config, dx = spec
+    out = folder(config, dx)
+    if (out / "summary.json").exists():
+        return f"{out.name}: done earlier"
+    case = ROOT / "cases" / "saville" / f"config{config}.toml"
+    command = [sys.executable, "-m", "sphflume", "run", str(case), "--out", str(out)]
+    command += ["--set", f"numerics.particle_spacing={dx}", "--threads", str(threads)]
+    for setting in SETTINGS:
+        command += ["--set", setting]
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
+    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
+    with (OUT / f"{out.name}.log").open("w") as stream:
+        code = subprocess.call(command, cwd=ROOT, stdout=stream, stderr=stream)
+    return f"{out.name}: exit {code}"
+
+
+def run_lines(path: Path) -> list[str]:
+    summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
+    record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
+    block = summary["overtopping"]
+    short, _ = overtopping_of(path, summary, (2, 6))
+    window = block.get("window") or {}
+    balance = summary["balance"]
+    waves = block.get("waves") or []
+    lines = [
+        f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m",
+        "",
+        f"Commit {record['commit']}; {summary['steps']:,} steps to t = "
+        f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
+        f"{summary['threads']} thread(s); status {summary['status']}; particles lost "
+        f"{balance['particles_lost']}.",
+        "",
+        "| wave | start (s) | complete | overtopped volume (m^2/m) | height at x = 7 m (m) | "
+        "against H = 1 m |",
+        "|---|---|---|---|---|---|",
+    ]
+    for number, wave in enumerate(waves, start=1):
+        height = wave.get("offshore_height_m")
+        against = "-" if height is None else f"{height / TARGET_HEIGHT - 1:+.0%}"
+        shown = "-" if height is None else f"{height:.3f}"
+        lines.append(
+            f"| {number} | {wave['t_start_s']:.2f} | {'yes' if wave['complete'] else 'no'} | "
+            f"{wave['overtopped_volume_m2']:.3f} | {shown} | {against} |"
+        )
+    heights = [w["offshore_height_m"] for w in waves[1:20] if w.get("offshore_height_m")]
+    within = sum(abs(h / TARGET_HEIGHT - 1) <= 0.10 for h in heights)
+    mean, std = window.get("wave_volume_mean_m2"), window.get("wave_volume_std_m2")
+    lines += [
+        "",
+        f"- waves {window.get('first_wave')}-{window.get('last_wave')}: volume per wave "
+        f"{_g(mean)} +- {_g(std)} m^2/m (mean +- standard deviation); Q* = {_g(block['q_star'])}"
+        f" (waves 2-6: Q* = {_g(short.get('q_star'))})",
+        f"- height at x = 7 m within 10 % of H for {within} of waves 2-{len(heights) + 1} "
+        f"({min(heights):.3f}-{max(heights):.3f} m)"
+        if heights
+        else "- no offshore heights",
+        f"- draining basin: {balance.get('drained_particles', 0)} particles, "
+        f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed; the still-water level "
+        f"fell by {balance.get('still_water_level_fall_m', 0.0):.3f} m by the end",
+        "",
+    ]
+    return lines
+
+
+def _g(value: float | None) -> str:
+    return "-" if value is None else f"{value:.4g}"
+
+
+def page() -> str:
+    info = machine((str(PAGE.relative_to(ROOT)),))
+    lines = [
+        "# Saville overtopping over 20 waves (issue 15)",
+        "",
+        f"Written by `python scripts/saville_long_runs.py --collect` at commit {info['commit']} "
+        f"on {info['cpu']}. " + " ".join(__doc__.split("\n\n")[1].split()),
+        "",
+    ]
+    for path in sorted(p for p in OUT.glob("config*_dx*") if (p / "summary.json").exists()):
+        lines += run_lines(path)
+    return "\n".join(lines)
+
+
+def run_spec(text: str) -> list[tuple[int, float]]:
+    specs = []
+    for item in text.split(","):
+        config, _, dx = item.partition(":")
+        specs.append((int(config), float(dx)))
+    return specs
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--runs", type=run_spec, default=[(1, 0.1)], help="CONFIG:DX,...")
+    parser.add_argument("--threads", type=int, default=1)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--collect", action="store_true")
+    args = parser.parse_args()
+    if not args.collect:
+        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
+            for line in pool.map(lambda spec: run(spec, args.threads), args.runs):
+                print(line, flush=True)
+    PAGE.parent.mkdir(parents=True, exist_ok=True)
+    PAGE.write_text(page(), encoding="utf-8")
+    print(f"wrote {PAGE.relative_to(ROOT)}")
+
+
+if __name__ == "__main__":
+    main()
