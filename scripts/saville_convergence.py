@@ -35,7 +35,6 @@ import shlex
 import subprocess
 import sys
 import time
-from collections import defaultdict
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -50,12 +49,13 @@ from sphflume import batch  # noqa: E402
 from sphflume.diagnostics.overtopping import EVENTS_CONVENTION, WINDOW_CONVENTION  # noqa: E402
 from sphflume.diagnostics.reanalysis import reanalyse  # noqa: E402
 from sphflume.output.atomic import atomic_write_bytes, atomic_write_text  # noqa: E402
+from sphflume.studies.quantities import parse_quantity  # noqa: E402
 from sphflume.studies.resolution import (  # noqa: E402  (the study's judgement, shared)
     ORDER_RANGE,
     Extrapolation,
-    richardson,
     spacing_for_change,
 )
+from sphflume.studies.study import analyse as judge  # noqa: E402
 from sphflume.studies.study import draw_error_against_wall_time  # noqa: E402
 
 CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
@@ -82,36 +82,33 @@ STUDY_FILE = "study.json"
 # checkpoints, are not): the summary and the CSV series it was computed from (`sphflume
 # reanalyse` recomputes it from them).
 KEPT_FILES = ("summary.json", "gauges.csv", "overtopping.csv", "pressures.csv")
+# the change of Q* between the two finest spacings the page calls converged
+CONVERGED_CHANGE = 0.10
 
 
 def analyse(table: Sequence[dict[str, Any]], assumed_order: float = 1.0) -> dict[str, Any]:
-    """Per configuration: the extrapolation and each resolution's error against the laboratory
-    value (where the case cites one) or else against the extrapolated value."""
-    by_case: dict[str, list[dict[str, Any]]] = defaultdict(list)
-    for row in table:
-        by_case[row["case"]].append(row)
+    """Per configuration: the study's judgement of the batch table's Q*
+    (sphflume.studies.study.analyse): the extrapolation and each resolution's error against
+    the laboratory value (where the case cites one) or else against the extrapolated value."""
+    rows = [
+        {
+            **row,
+            "value": row["q_star"] if row["status"] == "completed" else None,
+            "reference": None if row["reference"] is None else {"value": row["reference"]},
+        }
+        for row in table
+    ]
+    judged = judge(rows, parse_quantity("q_star"), CONVERGED_CHANGE, assumed_order)
     result = {}
-    for case, rows in sorted(by_case.items()):
-        usable = [r for r in rows if r["status"] == "completed" and r["q_star"] is not None]
-        usable.sort(key=lambda r: -r["dx_m"])
-        extrapolation = richardson(
-            [r["dx_m"] for r in usable], [r["q_star"] for r in usable], assumed_order
-        )
-        references = [r["reference"] for r in rows if r["reference"] is not None]
-        if references:
-            target, against = references[0], "laboratory"
-        else:  # None when there is no usable extrapolation: no errors then
-            target, against = extrapolation.value, "extrapolated"
-        errors = []
-        for r in usable:
-            error = (r["q_star"] - target) / target if target else None
-            errors.append({**r, "error": error, "against": against})
+    for case, item in judged.items():
+        against = "laboratory" if item["against"] == "reference" else "extrapolated"
+        reference = item["reference"]["value"] if item["reference"] else None
         result[case] = {
-            "extrapolation": extrapolation,
-            "reference": references[0] if references else None,
+            "extrapolation": item["extrapolation"],
+            "reference": reference,
             "against": against,
-            "rows": errors,
-            "failed": [r for r in rows if r["status"] != "completed"],
+            "rows": [{**r, "reference": reference, "against": against} for r in item["runs"]],
+            "failed": [r for r in item["failed"] if r["status"] != "completed"],
         }
     return result
 

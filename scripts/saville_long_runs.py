@@ -21,13 +21,13 @@ import argparse
 import json
 import subprocess
 import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
+from validation_runs import run_then_write  # noqa: E402
 
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
@@ -140,19 +140,11 @@ def run_spec(text: str) -> list[tuple[int, float]]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--runs", type=run_spec, default=[(1, 0.1)], help="CONFIG:DX,...")
-    parser.add_argument("--threads", type=int, default=1)
-    parser.add_argument("--jobs", type=int, default=2)
-    parser.add_argument("--collect", action="store_true")
-    args = parser.parse_args()
-    if not args.collect:
-        with ThreadPoolExecutor(max_workers=args.jobs) as pool:
-            for line in pool.map(lambda spec: run(spec, args.threads), args.runs):
-                print(line, flush=True)
-    PAGE.parent.mkdir(parents=True, exist_ok=True)
-    PAGE.write_text(page(), encoding="utf-8")
-    print(f"wrote {PAGE.relative_to(ROOT)}")
+    def runs_option(parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("--runs", type=run_spec, default=[(1, 0.1)], help="CONFIG:DX,...")
+
+    description = __doc__.split("\n\n")[0]
+    run_then_write(description, lambda a: a.runs, run, PAGE, page, ROOT, runs_option)
 
 
 if __name__ == "__main__":

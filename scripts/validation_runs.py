@@ -11,17 +11,24 @@ from pathlib import Path
 
 def run_then_write(
     description: str,
-    names: Iterable,
+    names: Iterable | Callable[[argparse.Namespace], Iterable],
     run: Callable[[object, int], str],
     page_path: Path,
     page: Callable[[], str],
     root: Path,
+    add_arguments: Callable[[argparse.ArgumentParser], None] | None = None,
 ) -> None:
+    """``names`` may be read from the parsed arguments (a script's own, from
+    ``add_arguments``)."""
     parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--collect", action="store_true")
+    if add_arguments is not None:
+        add_arguments(parser)
     args = parser.parse_args()
+    if callable(names):
+        names = names(args)
     if not args.collect:
         with ThreadPoolExecutor(max_workers=args.jobs) as pool:
             for line in pool.map(lambda name: run(name, args.threads), list(names)):

@@ -70,27 +70,30 @@ def fake_table():
     ]
 
 
-def test_richardson_recovers_the_order_for_any_spacing_ratio(study) -> None:
+def test_richardson_recovers_the_order_for_any_spacing_ratio() -> None:
+    """The extrapolation the page uses (sphflume.studies.resolution, also tested there)."""
+    from sphflume.studies.resolution import richardson
+
     dx = [0.1, 0.075, 0.05]
     for order in (1.0, 1.5, 2.0):
         q = [0.04 + 0.7 * d**order for d in dx]
-        result = study.richardson(dx, q)
+        result = richardson(dx, q)
         assert result.observed
         assert result.order == pytest.approx(order, rel=1e-6)
         assert result.value == pytest.approx(0.04, rel=1e-9)
     # a change that grows as dx is refined: the assumed order on the finest two, said so
-    result = study.richardson(dx, [0.01, 0.011, 0.0125], assumed_order=1.0)
+    result = richardson(dx, [0.01, 0.011, 0.0125], assumed_order=1.0)
     assert not result.observed and "assumed order 1" in result.note
     assert "not yet in the asymptotic range" in result.note
     assert result.value == pytest.approx(0.0125 - (0.011 - 0.0125) * 0.05 / (0.075 - 0.05))
     # a negative extrapolated discharge is reported as not usable
-    result = study.richardson(dx, [0.01, 0.02, 0.012])
+    result = richardson(dx, [0.01, 0.02, 0.012])
     assert result.value is None and "not usable" in result.note
     assert "non-monotone" in result.note
     # a change that shrinks faster than dx^4
-    result = study.richardson(dx, [0.02, 0.011, 0.0109])
+    result = richardson(dx, [0.02, 0.011, 0.0109])
     assert not result.observed and "above 4" in result.note
-    assert study.richardson([0.1], [0.02]).value is None
+    assert richardson([0.1], [0.02]).value is None
 
 
 def test_the_page_from_a_batch_folder(study, tmp_path, capsys) -> None:
