@@ -1,13 +1,15 @@
 """Saville overtopping over 20 waves: the absorbing, second-order piston and a draining basin.
 
 Each run is a shipped Saville configuration (cases/saville/configN.toml) with
-``wavemaker.absorption = "active"``, ``wavemaker.order = 2``, ``flume.shape.basin_drains = true``,
-``run.duration = 106`` and ``overtopping.last_wave = 20`` (the 20th wave's start is reached by
-about t = 100 s). The page lists, per run, each wave's overtopped volume and the wave height
-at the offshore gauge (x = 7 m; max - min of the wave, incident and reflected together: the
-separation of the two is issue 16's), the mean and standard deviation of the volumes of waves
-2-20, Q* over waves 2-6 against waves 2-20, and what the draining basin removed and the fall
-of the still-water level it implies (the drained water is not returned to the flume).
+``wavemaker.absorption = "active"``, ``wavemaker.order = 2``,
+``flume.shape.basin_drains = true``, ``flume.shape.basin_returns = true`` (the drained water
+put back in front of the paddle; a run without it is labelled), ``run.duration = 106`` and
+``overtopping.last_wave = 20`` (the 20th wave's start is reached by about t = 100 s). The page
+lists, per run, each wave's overtopped volume and the wave height at the offshore gauge
+(x = 7 m; max - min of the wave, incident and reflected together: the separation of the two
+is issue 16's), the mean and standard deviation of the volumes of waves 2-20, Q* over waves
+2-6 against waves 2-20, what the draining basin removed and returned, and the fall of the
+still-water level that what was not returned implies.
 
     python scripts/saville_long_runs.py --runs 1:0.1 [--threads 1] [--jobs 2]
     python scripts/saville_long_runs.py --collect      # the page from runs/saville_long
@@ -37,6 +39,7 @@ SETTINGS = (
     'wavemaker.absorption="active"',
     "wavemaker.order=2",
     "flume.shape.basin_drains=true",
+    "flume.shape.basin_returns=true",
     "run.duration=106",
     "overtopping.last_wave=20",
 )
@@ -73,8 +76,10 @@ def run_lines(path: Path) -> list[str]:
     window = block.get("window") or {}
     balance = summary["balance"]
     waves = block.get("waves") or []
+    returns = summary["inputs"]["flume"]["shape"].get("basin_returns", False)
+    label = "" if returns else ", **without the return** (drained water lost)"
     lines = [
-        f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m",
+        f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m{label}",
         "",
         f"Commit {record['commit']}; {summary['steps']:,} steps to t = "
         f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
@@ -106,7 +111,8 @@ def run_lines(path: Path) -> list[str]:
         if heights
         else "- no offshore heights",
         f"- draining basin: {balance.get('drained_particles', 0)} particles, "
-        f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed; the still-water level "
+        f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed, "
+        f"{balance.get('returned_volume_m2', 0.0):.3f} m^2/m returned; the still-water level "
         f"fell by {balance.get('still_water_level_fall_m', 0.0):.3f} m by the end",
         "",
     ]

@@ -65,6 +65,7 @@ class Setup:
     motion: Any
     overtopping_x: float | None
     drain_zone: tuple[float, float] | None  # (x beyond, z below) of a draining basin
+    return_zone: tuple[float, float] | None = None  # (x from, x to) where drained water returns
 
     @property
     def dt_estimate(self) -> float:
@@ -162,6 +163,7 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
         motion=motion,
         overtopping_x=_overtopping_x(case, profile),
         drain_zone=_drain_zone(case, profile, h),
+        return_zone=_return_zone(case, profile, h),
     )
 
 
@@ -356,6 +358,23 @@ def _drain_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, flo
         return None
     crest_z = profile.still_water_level + shape.crest_freeboard
     return profile.crest_x + shape.crest_width, crest_z - 2.0 * h
+
+
+def _return_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, float] | None:
+    """Where drained water is put back: the surface from 2h beyond the paddle's furthest
+    forward position over a wavelength (at most half the seaward water), away from the
+    breaking and overtopping at the structure."""
+    if not getattr(case.flume.shape, "basin_returns", False):
+        return None
+    x_lo, x_hi = profile.water_x_range
+    reach = 0.5 * (x_hi - x_lo)
+    waves = wave_numbers(case, profile)
+    stroke = 0.0
+    if waves is not None:
+        reach = min(reach, waves.wavelength)
+        stroke = waves.stroke or 0.0
+    x_from = profile.x_start + 0.5 * stroke + 2.0 * h
+    return x_from, max(x_from + h, profile.x_start + reach)
 
 
 def _overtopping_x(case: Case, profile: FlumeProfile) -> float | None:

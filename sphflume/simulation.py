@@ -99,9 +99,13 @@ class Model:
         shepard_interval: int,
         bed_z: float,
         drain_zone: tuple[float, float] | None = None,
+        return_zone: tuple[float, float] | None = None,
     ):
         self.physics = physics
         self.drain_zone = drain_zone
+        self.return_zone = return_zone
+        self.returned_particles, self.returned_volume, self.return_column = 0, 0.0, 0
+        self.reused_ids = np.zeros(0, dtype=np.int64)  # ids given to returned water
         # a wavemaker with state (active absorption) measures before each step
         self.before_step = getattr(motion, "before_step", None)
         self.drained_volume, self.drained_particles = 0.0, 0
@@ -122,6 +126,7 @@ class Model:
         self.particles = particles
         self.ids = np.arange(particles.x.size)
         self.rest_x = particles.x.copy()
+        self.bed_z = bed_z
         self.height = particles.z - bed_z
         self.rates = allocate_rates(particles.x.size)
         self._refresh_derived()
@@ -158,7 +163,52 @@ class Model:
             self.select(cell_order(self.grid, p.x, p.z))
             return
         kept = self._drain_basin()
+        if self.return_zone is not None:
+            drained = np.setdiff1d(np.arange(p.x.size), kept)
+            self.particles = self._return_water(drained)
+            kept = np.concatenate([kept, np.arange(p.x.size, p.x.size + drained.size)])
+            p = self.particles
         self.select(kept[cell_order(self.grid, p.x[kept], p.z[kept])])
+
+    def _return_water(self, drained: np.ndarray) -> Particles:
+        """The particles with the drained ones placed again, on the free surface of the
+        return zone: each one dx above the highest fluid particle of the next column (in
+        turn, so the water is spread), with that particle's velocity and density, and the
+        drained particle's id (the overtopping line is told it is seaward again)."""
+        p = self.particles
+        if drained.size == 0:
+            self.reused_ids = np.zeros(0, dtype=np.int64)
+            return p
+        dx = math.sqrt(float(np.median(p.m[p.kind == FLUID])) / self.physics.eos.rho0)
+        x_from, x_to = self.return_zone
+        columns = max(1, int((x_to - x_from) / dx))
+        fluid = np.flatnonzero(p.kind == FLUID)
+        new = {name: [] for name in Particles._fields}
+        for k in drained:
+            x0 = x_from + (self.return_column % columns + 0.5) * dx
+            self.return_column += 1
+            column = fluid[np.abs(p.x[fluid] - x0) < 0.5 * dx]
+            if column.size == 0:
+                column = fluid[np.argsort(np.abs(p.x[fluid] - x0))[:1]]
+            top = column[np.argmax(p.z[column])]
+            values = {name: getattr(p, name)[k] for name in Particles._fields}
+            values.update(x=x0, z=p.z[top] + dx, u=p.u[top], w=p.w[top], rho=p.rho[top])
+            values.update(kind=FLUID, nx=0.0, nz=0.0)
+            for name in Particles._fields:
+                new[name].append(values[name])
+            self.returned_volume += float(p.m[k] / p.rho[k])
+        self.returned_particles += drained.size
+        self.reused_ids = self.ids[drained].copy()
+        placed = Particles(
+            *(
+                np.concatenate([getattr(p, name), np.asarray(new[name], getattr(p, name).dtype)])
+                for name in Particles._fields
+            )
+        )
+        self.ids = np.concatenate([self.ids, self.reused_ids])
+        self.rest_x = np.concatenate([self.rest_x, placed.x[p.x.size :]])
+        self.height = np.concatenate([self.height, placed.z[p.x.size :] - self.bed_z])
+        return placed
 
     def _drain_basin(self) -> np.ndarray:
         """The particles that stay: fluid that has fallen into a draining basin is removed
@@ -203,7 +253,15 @@ class Model:
         """Every per-particle array, for a checkpoint."""
         arrays = {f"particle_{name}": a.copy() for name, a in self.particles._asdict().items()}
         arrays.update(ids=self.ids.copy(), rest_x=self.rest_x.copy(), height=self.height.copy())
-        arrays["drained"] = np.array([self.drained_volume, self.drained_particles])
+        arrays["drained"] = np.array(
+            [
+                self.drained_volume,
+                self.drained_particles,
+                self.returned_volume,
+                self.returned_particles,
+                self.return_column,
+            ]
+        )
         if self.before_step is not None:
             arrays["wavemaker"] = self.motion.state()
         return arrays
@@ -216,6 +274,9 @@ class Model:
         self.height = arrays["height"].copy()
         drained = arrays.get("drained", np.zeros(2))  # checkpoints before draining basins: none
         self.drained_volume, self.drained_particles = float(drained[0]), int(drained[1])
+        if drained.size >= 5:  # checkpoints before the return: nothing returned
+            self.returned_volume, self.returned_particles = float(drained[2]), int(drained[3])
+            self.return_column = int(drained[4])
         if self.before_step is not None:
             self.motion.restore(arrays["wavemaker"])
         self.rates = allocate_rates(self.ids.size)
@@ -321,6 +382,7 @@ def make_model(setup: Setup) -> Model:
         shepard_interval=treatment.interval if isinstance(treatment, ShepardFilter) else 0,
         bed_z=float(setup.profile.bed[0, 1]),
         drain_zone=setup.drain_zone,
+        return_zone=setup.return_zone,
     )
 
 
@@ -538,6 +600,9 @@ class Simulation:
         target = min(self.snapshot_times.next, self.probe_times.next, duration)
         dt = land_on(dt, t, target)
         model.advance(t, dt)
+        if model.reused_ids.size:
+            self.recorder.seaward_again(model.reused_ids)
+            model.reused_ids = model.reused_ids[:0]
         self.t = t = target if target - (t + dt) < 1e-9 * dt else t + dt
         if self.monitor.due(model.steps):
             self.monitor.check(model, t)
@@ -663,11 +728,15 @@ def _drained(setup: Setup, model: Model) -> dict[str, Any]:
     if setup.drain_zone is None:
         return {}
     x_lo, x_hi = setup.profile.water_x_range
-    return {
+    block = {
         "drained_particles": model.drained_particles,
         "drained_volume_m2": model.drained_volume,
-        "still_water_level_fall_m": model.drained_volume / (x_hi - x_lo),
+        "still_water_level_fall_m": (model.drained_volume - model.returned_volume) / (x_hi - x_lo),
     }
+    if setup.return_zone is not None:
+        block["returned_particles"] = model.returned_particles
+        block["returned_volume_m2"] = model.returned_volume
+    return block
 
 
 def _fluid_extent(model: Model) -> dict[str, float | None]:

@@ -74,6 +74,19 @@ class BeachStructureShape(Section):
         "crest's landward edge and more than 2h below the crest: the basin never fills or flows "
         "back, for long runs; the overtopped volume still counts it.",
     )
+    basin_returns: bool = Field(
+        False,
+        description="With basin_drains: return the drained water to the flume, as a "
+        "laboratory's return pump does: each drained particle is placed again on the free "
+        "surface in front of the paddle (columns from 2h to a wavelength out, in turn), so the "
+        "still-water level does not fall over a long run.",
+    )
+
+    @model_validator(mode="after")
+    def _returns_what_drains(self) -> BeachStructureShape:
+        if self.basin_returns and not self.basin_drains:
+            raise ValueError("basin_returns needs basin_drains = true (it returns what drains)")
+        return self
 
 
 class PolylineShape(Section):

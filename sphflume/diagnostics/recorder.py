@@ -71,6 +71,12 @@ class Recorder:
             )
         self._last = (0.0, 0.0)
 
+    def seaward_again(self, ids: np.ndarray) -> None:
+        """Particles given back to the flume (a returning basin) under the ids of drained
+        ones: seaward of the line, and not a crossing."""
+        if self.line is not None:
+            self.line.landward[ids] = False
+
     def sample(self, t: float, ids, x, z, kind, m, rho, pressure) -> None:
         volume = m / rho
         if self.gauges is not None:

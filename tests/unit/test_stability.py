@@ -320,3 +320,51 @@ def test_a_draining_basin_removes_and_counts_the_water_in_it(cases_dir) -> None:
     plain.particles.x[moved], plain.particles.z[moved] = x_from + 0.5, z_below - 0.3
     plain.reorder()
     assert plain.particles.x.size == n and plain.drained_particles == 0
+
+
+def test_a_returning_basin_puts_the_drained_water_back_on_the_surface(cases_dir) -> None:
+    """With basin_returns each drained particle comes back under its own id, mass and density
+    dx above the surface of a column of the return zone (columns taken in turn); the
+    overtopping line is told it is seaward again, so the overtopped volume is unchanged; a
+    checkpoint keeps the counts. Refused without basin_drains."""
+    from sphflume.case.io import CaseError
+    from sphflume.diagnostics.overtopping import OvertoppingLine
+
+    config = cases_dir / "saville" / "config1.toml"
+    overrides = [
+        "numerics.particle_spacing=0.1",
+        "flume.shape.basin_drains=true",
+        "flume.shape.basin_returns=true",
+    ]
+    setup = sphflume.setup(config, overrides)
+    x_from, z_below = setup.drain_zone
+    zone_from, zone_to = setup.return_zone
+    assert setup.profile.x_start < zone_from < zone_to < setup.profile.crest_x
+    model = make_model(setup)
+    p = model.particles
+    line = OvertoppingLine(setup.overtopping_x, model.ids, p.x, p.kind)
+    fluid = np.flatnonzero(p.kind == FLUID)
+    moved = fluid[:3]
+    p.x[moved], p.z[moved] = x_from + 0.5, z_below - 0.3
+    overtopped = line.sample(model.ids, p.x, p.kind, p.m, p.rho)
+    surface = float(p.z[fluid].max())
+    n, mass = p.x.size, float(p.m[fluid].sum())
+    moved_ids = set(model.ids[moved].tolist())
+    model.reorder()
+    q = model.particles
+    assert q.x.size == n and float(q.m[q.kind == FLUID].sum()) == pytest.approx(mass)
+    back = np.isin(model.ids, list(moved_ids))
+    assert back.sum() == 3 and np.all(q.kind[back] == FLUID)
+    assert np.all((q.x[back] > zone_from) & (q.x[back] < zone_to))
+    assert len(set(np.round(q.x[back], 6))) == 3  # three columns, in turn
+    assert np.all(np.abs(q.z[back] - (surface + setup.dx)) < 1e-9)
+    assert model.returned_particles == 3 and model.returned_volume == pytest.approx(
+        model.drained_volume
+    )
+    line.landward[model.reused_ids] = False  # what Simulation.step does after a re-sort
+    assert line.sample(model.ids, q.x, q.kind, q.m, q.rho) == pytest.approx(overtopped)
+    restored = make_model(setup)
+    restored.restore(model.state(), model.steps, model.force_evaluations)
+    assert (restored.returned_particles, restored.return_column) == (3, 3)
+    with pytest.raises(CaseError, match="basin_returns needs basin_drains"):
+        sphflume.setup(config, [overrides[0], overrides[2]])
