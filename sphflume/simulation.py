@@ -184,15 +184,19 @@ class Model:
         columns = max(1, int((x_to - x_from) / dx))
         fluid = np.flatnonzero(p.kind == FLUID)
         new = {name: [] for name in Particles._fields}
+        placed_in: dict[int, int] = {}  # a column given more than one stacks them
         for k in drained:
-            x0 = x_from + (self.return_column % columns + 0.5) * dx
+            slot = self.return_column % columns
+            x0 = x_from + (slot + 0.5) * dx
             self.return_column += 1
+            placed_in[slot] = placed_in.get(slot, 0) + 1
             column = fluid[np.abs(p.x[fluid] - x0) < 0.5 * dx]
             if column.size == 0:
                 column = fluid[np.argsort(np.abs(p.x[fluid] - x0))[:1]]
             top = column[np.argmax(p.z[column])]
             values = {name: getattr(p, name)[k] for name in Particles._fields}
-            values.update(x=x0, z=p.z[top] + dx, u=p.u[top], w=p.w[top], rho=p.rho[top])
+            z0 = p.z[top] + placed_in[slot] * dx
+            values.update(x=x0, z=z0, u=p.u[top], w=p.w[top], rho=p.rho[top])
             values.update(kind=FLUID, nx=0.0, nz=0.0)
             for name in Particles._fields:
                 new[name].append(values[name])

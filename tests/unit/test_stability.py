@@ -368,3 +368,24 @@ def test_a_returning_basin_puts_the_drained_water_back_on_the_surface(cases_dir)
     assert (restored.returned_particles, restored.return_column) == (3, 3)
     with pytest.raises(CaseError, match="basin_returns needs basin_drains"):
         sphflume.setup(config, [overrides[0], overrides[2]])
+
+
+def test_returned_particles_given_one_column_are_stacked(cases_dir) -> None:
+    overrides = [
+        "numerics.particle_spacing=0.1",
+        "flume.shape.basin_drains=true",
+        "flume.shape.basin_returns=true",
+    ]
+    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", overrides)
+    model = make_model(setup)
+    zone_from, _ = setup.return_zone
+    model.return_zone = (zone_from, zone_from + 1.5 * setup.dx)  # room for one column
+    p = model.particles
+    x_from, z_below = setup.drain_zone
+    moved = np.flatnonzero(p.kind == FLUID)[:3]
+    p.x[moved], p.z[moved] = x_from + 0.5, z_below - 0.3
+    ids = model.ids[moved].copy()
+    model.reorder()
+    q = model.particles
+    z = np.sort(q.z[np.isin(model.ids, ids)])
+    assert np.allclose(np.diff(z), setup.dx)  # dx apart, none on another
