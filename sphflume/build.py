@@ -128,7 +128,7 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
         profile,
         dx,
         moving_paddle=not isinstance(case.wavemaker, NoWavemaker),
-        paddle_travel=_paddle_travel(motion, profile, h),
+        paddle_travel=_paddle_travel(case, motion, profile, h),
         wall_layers=_wall_layers(case, h, dx),
         wall_set_back=_wall_set_back(case, dx),
     )
@@ -291,7 +291,7 @@ def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Prob
     wavemaker = case.wavemaker
     if not isinstance(wavemaker, NoWavemaker):
         try:
-            travel = _paddle_travel(_motion(case, profile), profile, h)
+            travel = _paddle_travel(case, _motion(case, profile), profile, h)
         except (ValueError, RuntimeError, ArithmeticError) as error:
             allowed = f"a period for which the paddle motion can be computed ({error})"
             problems.append(Problem("wavemaker.period", wavemaker.period, allowed))
@@ -373,7 +373,10 @@ def _return_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, fl
     if waves is not None:
         reach = min(reach, waves.wavelength)
         stroke = waves.stroke or 0.0
-    x_from = profile.x_start + 0.5 * stroke + 2.0 * h
+    # beyond the paddle's reach and a quarter wavelength out, where the absorbing paddle's
+    # gauge does not see each placed particle as an incoming wave
+    travel = 0.5 * stroke * (1.0 + absorption_room(case)) + 2.0 * h
+    x_from = profile.x_start + max(travel, 0.25 * reach)
     return x_from, max(x_from + h, profile.x_start + reach)
 
 
@@ -404,8 +407,18 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
     )
 
 
-def _paddle_travel(motion: Any, profile: FlumeProfile, h: float) -> float:
-    """How far behind its rest position the bed must extend: the largest excursion plus 2h."""
+# how far an absorbing paddle may move from its target motion, in target excursions
+ABSORPTION_ROOM = 1.0
+
+
+def absorption_room(case: Case) -> float:
+    """The absorbing paddle's room beyond its target motion, in target excursions."""
+    return ABSORPTION_ROOM if getattr(case.wavemaker, "absorption", "none") == "active" else 0.0
+
+
+def _paddle_travel(case: Case, motion: Any, profile: FlumeProfile, h: float) -> float:
+    """How far behind its rest position the bed must extend: the largest excursion (with an
+    absorbing paddle's room) plus 2h."""
     if isinstance(motion, NoMotion):
         return 0.0
     depth = profile.water_depth_at(profile.x_start)
@@ -413,7 +426,7 @@ def _paddle_travel(motion: Any, profile: FlumeProfile, h: float) -> float:
         excursion = float(motion.amplitude(depth))
     else:
         excursion = motion.excursion
-    return excursion + 2.0 * h
+    return excursion * (1.0 + absorption_room(case)) + 2.0 * h
 
 
 def _wall_set_back(case: Case, dx: float) -> float:

@@ -20,7 +20,14 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from sphflume import __version__
-from sphflume.build import Setup, domain_box, initial_particles, make_physics, wave_numbers
+from sphflume.build import (
+    Setup,
+    absorption_room,
+    domain_box,
+    initial_particles,
+    make_physics,
+    wave_numbers,
+)
 from sphflume.case.schema import ShepardFilter
 from sphflume.checkpoint import (
     CHECKPOINT,
@@ -419,6 +426,7 @@ def paddle_motion(setup: Setup) -> Any:
         face_x=setup.profile.x_start,
         measure=gauge.at,
         drift_time=ABSORPTION_DRIFT_PERIODS * wavemaker.period,
+        offset_limit=absorption_room(setup.case) * setup.motion.excursion,
     )
 
 

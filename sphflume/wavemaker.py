@@ -815,6 +815,9 @@ class AbsorbingPiston:
         ``measure(particles, x0)``: the free-surface elevation at ``x0`` [m], NaN where dry.
     drift_time : float
         :math:`\tau` [s] of the drift correction.
+    offset_limit : float
+        The largest offset from the target motion [m], as a laboratory paddle's stroke is
+        limited: the bed behind the paddle reaches only so far. Beyond it the offset is held.
     """
 
     target: PistonMotion | SecondOrderPistonMotion
@@ -824,6 +827,7 @@ class AbsorbingPiston:
     face_x: float
     measure: object
     drift_time: float
+    offset_limit: float = math.inf
     offset: float = 0.0  # X_c, the paddle's offset from the target motion, at t0
     offset_rate: float = 0.0  # u_c, constant over the step from t0
     t0: float = 0.0
@@ -854,8 +858,11 @@ class AbsorbingPiston:
         # a dry gauge (in a trough) tells nothing: no correction from it
         excess = reading - self.target_elevation(t) if math.isfinite(reading) else self.mean
         self.mean += (excess - self.mean) * min(1.0, dt / (self.MEAN_PERIODS * self.target.period))
-        self.offset += self.offset_rate * (t - self.t0)
+        limit = self.offset_limit
+        self.offset = min(max(self.offset + self.offset_rate * (t - self.t0), -limit), limit)
         self.offset_rate = -self.gain * (excess - self.mean) - self.offset / self.drift_time
+        if abs(self.offset + self.offset_rate * dt) > limit:  # the stroke's end: held there
+            self.offset_rate = (math.copysign(limit, self.offset_rate) - self.offset) / dt
         self.t0 = t
 
     def state(self) -> np.ndarray:

@@ -534,3 +534,18 @@ def test_a_second_order_absorber_takes_the_bound_harmonic_as_part_of_its_target(
     # harmonic has its own
     t = 7.0
     assert motion.first.elevation(t, gain) == pytest.approx(0.04 * math.cos(omega * t))
+
+
+def test_the_absorbers_offset_is_held_at_the_end_of_its_stroke() -> None:
+    """A laboratory paddle's stroke is limited: a long excess moves the offset to the limit
+    and holds it there (the bed behind the paddle reaches no further)."""
+    from sphflume.wavemaker import AbsorbingPiston, PistonMotion
+
+    target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
+    absorber = AbsorbingPiston(target, 2.0, 1.5, 0.15, 0.0, lambda p, x0: 0.5, 1e9, 0.05)
+    absorber.MEAN_PERIODS = 1e9  # no high-pass: the excess stays
+    dt = 0.01
+    for k in range(500):
+        absorber.before_step(None, k * dt, dt)
+        assert abs(absorber.offset + absorber.offset_rate * dt) <= 0.05 + 1e-12
+    assert absorber.offset == pytest.approx(-0.05)
