@@ -110,6 +110,7 @@ def run_lines(path: Path) -> list[str]:
         f"({min(heights):.3f}-{max(heights):.3f} m)"
         if heights
         else "- no offshore heights",
+        _paddle_line(path),
         f"- draining basin: {balance.get('drained_particles', 0)} particles, "
         f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed, "
         f"{balance.get('returned_volume_m2', 0.0):.3f} m^2/m returned; the still-water level "
@@ -117,6 +118,20 @@ def run_lines(path: Path) -> list[str]:
         "",
     ]
     return lines
+
+
+def _paddle_line(path: Path) -> str:
+    """Where the absorbing paddle ended: its offset from the target motion (checkpoint)."""
+    from sphflume.checkpoint import CHECKPOINT, read_checkpoint
+
+    state = read_checkpoint(path / CHECKPOINT).particles.get("wavemaker")
+    if state is None:
+        return "- paddle: no absorber state in the checkpoint"
+    return (
+        f"- absorbing paddle: offset from its target motion {state[0]:+.3f} m at the end "
+        "(the drift correction pulls it back over 4 periods; since 3910602 it is held within "
+        "one target excursion, 0.62 m here)"
+    )
 
 
 def _g(value: float | None) -> str:
