@@ -79,7 +79,8 @@ def run_lines(path: Path) -> list[str]:
     returns = summary["inputs"]["flume"]["shape"].get("basin_returns", False)
     label = "" if returns else ", **without the return** (drained water lost)"
     lines = [
-        f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m{label}",
+        f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m{label} "
+        f"(`runs/saville_long/{path.name}`)",
         "",
         f"Commit {record['commit']}; {summary['steps']:,} steps to t = "
         f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
