@@ -29,7 +29,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
-from validation_runs import run_then_write  # noqa: E402
+from validation_runs import page_header, run_then_write  # noqa: E402
 
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
@@ -140,14 +140,8 @@ def _g(value: float | None) -> str:
 
 
 def page() -> str:
-    info = machine((str(PAGE.relative_to(ROOT)),))
-    lines = [
-        "# Saville overtopping over 20 waves (issue 15)",
-        "",
-        f"Written by `python scripts/saville_long_runs.py --collect` at commit {info['commit']} "
-        f"on {info['cpu']}. " + " ".join(__doc__.split("\n\n")[1].split()),
-        "",
-    ]
+    title = "Saville overtopping over 20 waves (issue 15)"
+    lines = page_header(title, "saville_long_runs.py", PAGE, ROOT, __doc__)
     for path in sorted(p for p in OUT.glob("config*_dx*") if (p / "summary.json").exists()):
         lines += run_lines(path)
     return "\n".join(lines)

@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
-from validation_runs import run_then_write  # noqa: E402
+from validation_runs import page_header, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
 from sphflume.diagnostics.harmonics import SecondHarmonic, second_harmonic_along  # noqa: E402
@@ -148,13 +148,9 @@ def page() -> str:
     numbers = flume()
     theory = expected(numbers)
     splits = {order: analyse(OUT / f"order{order}", numbers) for order in ORDERS}
-    info = machine((str(PAGE.relative_to(ROOT)),))
+    title = "Second-order generation at the piston (issue 15)"
     lines = [
-        "# Second-order generation at the piston (issue 15)",
-        "",
-        f"Written by `python scripts/second_order_generation.py --collect` at commit "
-        f"{info['commit']} on {info['cpu']}. " + " ".join(__doc__.split("\n\n")[1].split()),
-        "",
+        *page_header(title, "second_order_generation.py", PAGE, ROOT, __doc__),
         "| run | commit | steps | wall time (s) | threads | status |",
         "|---|---|---|---|---|---|",
     ]

@@ -36,3 +36,18 @@ def run_then_write(
     page_path.parent.mkdir(parents=True, exist_ok=True)
     page_path.write_text(page(), encoding="utf-8")
     print(f"wrote {page_path.relative_to(root)}")
+
+
+def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) -> list[str]:
+    """A page's title and its first paragraph: the command, the commit and CPU that wrote it,
+    and the script's description (its docstring's second paragraph)."""
+    from bench import machine
+
+    info = machine((str(page_path.relative_to(root)),))
+    return [
+        f"# {title}",
+        "",
+        f"Written by `python scripts/{script} --collect` at commit {info['commit']} on "
+        f"{info['cpu']}. " + " ".join(doc.split("\n\n")[1].split()),
+        "",
+    ]
