@@ -21,15 +21,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from bench import machine  # noqa: E402
-from validation_runs import page_header, run_then_write  # noqa: E402
+from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
@@ -60,11 +58,7 @@ def run(spec: tuple[int, float], threads: int) -> str:
     command += ["--set", f"numerics.particle_spacing={dx}", "--threads", str(threads)]
     for setting in SETTINGS:
         command += ["--set", setting]
-    out.mkdir(parents=True, exist_ok=True)
-    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
-    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
-    with (OUT / f"{out.name}.log").open("w") as stream:
-        code = subprocess.call(command, cwd=ROOT, stdout=stream, stderr=stream)
+    code = run_recorded(command, out, OUT / f"{out.name}.log", ROOT)
     return f"{out.name}: exit {code}"
 
 

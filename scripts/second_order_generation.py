@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import json
 import math
-import subprocess
 import sys
 from pathlib import Path
 
@@ -30,8 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from bench import machine  # noqa: E402
-from validation_runs import page_header, run_then_write  # noqa: E402
+from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
 from sphflume.diagnostics.harmonics import SecondHarmonic, second_harmonic_along  # noqa: E402
@@ -69,11 +67,7 @@ def run(order: int, threads: int) -> str:
         return f"order {order}: done earlier"
     command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
     command += ["--threads", str(threads), "--set", f"wavemaker.order={order}", "--overwrite"]
-    out.mkdir(parents=True, exist_ok=True)
-    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
-    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
-    with (OUT / f"order{order}.log").open("w") as stream:
-        code = subprocess.call(command, cwd=ROOT, stdout=stream, stderr=stream)
+    code = run_recorded(command, out, OUT / f"order{order}.log", ROOT)
     return f"order {order}: exit {code}"
 
 

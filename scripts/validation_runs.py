@@ -51,3 +51,18 @@ def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) 
         f"{info['cpu']}. " + " ".join(doc.split("\n\n")[1].split()),
         "",
     ]
+
+
+def run_recorded(command: list[str], out: Path, log: Path, root: Path) -> int:
+    """Run ``python -m sphflume run ...`` into ``out``, its output into ``log``, after writing
+    ``out/script_run.json`` (the commit and command the page shows beside the run)."""
+    import json
+    import subprocess
+
+    from bench import machine
+
+    out.mkdir(parents=True, exist_ok=True)
+    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
+    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
+    with log.open("w") as stream:
+        return subprocess.call(command, cwd=root, stdout=stream, stderr=stream)

@@ -21,7 +21,6 @@ writes docs/validation/wavemaker_absorption.md.
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
@@ -32,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
-from validation_runs import run_then_write  # noqa: E402
+from validation_runs import run_recorded, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
 from sphflume.wavemaker import wavenumber  # noqa: E402
@@ -63,12 +62,7 @@ def run(name: str, threads: int) -> str:
     command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
     command += ["--threads", str(threads), "--set", f"wavemaker.absorption={absorption}"]
     command += [*extra, "--overwrite"]
-    log = OUT / f"{name}.log"
-    out.mkdir(parents=True, exist_ok=True)
-    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
-    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
-    with log.open("w") as stream:
-        code = subprocess.call(command, cwd=ROOT, stdout=stream, stderr=stream)
+    code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
     return f"{name}: exit {code}"
 
 

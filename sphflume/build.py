@@ -124,11 +124,12 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
     if problems:
         raise CaseError(source, problems)
     motion = _motion(case, profile)
+    travel = _paddle_travel(case, motion, profile, h)
     lattice = build_lattice(
         profile,
         dx,
         moving_paddle=not isinstance(case.wavemaker, NoWavemaker),
-        paddle_travel=_paddle_travel(case, motion, profile, h),
+        paddle_travel=travel,
         wall_layers=_wall_layers(case, h, dx),
         wall_set_back=_wall_set_back(case, dx),
     )
@@ -163,7 +164,7 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
         motion=motion,
         overtopping_x=_overtopping_x(case, profile),
         drain_zone=_drain_zone(case, profile, h),
-        return_zone=_return_zone(case, profile, h),
+        return_zone=_return_zone(case, profile, travel),
     )
 
 
@@ -360,24 +361,21 @@ def _drain_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, flo
     return profile.crest_x + shape.crest_width, crest_z - 2.0 * h
 
 
-def _return_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, float] | None:
-    """Where drained water is put back: the surface from 2h beyond the paddle's furthest
-    forward position over a wavelength (at most half the seaward water), away from the
-    breaking and overtopping at the structure."""
+def _return_zone(case: Case, profile: FlumeProfile, travel: float) -> tuple[float, float] | None:
+    """Where drained water is put back: the surface from beyond the paddle's reach
+    (``travel``, :func:`_paddle_travel`) and a quarter of the zone out, over a wavelength (at
+    most half the seaward water), away from the breaking and overtopping at the structure."""
     if not getattr(case.flume.shape, "basin_returns", False):
         return None
     x_lo, x_hi = profile.water_x_range
     reach = 0.5 * (x_hi - x_lo)
     waves = wave_numbers(case, profile)
-    stroke = 0.0
     if waves is not None:
         reach = min(reach, waves.wavelength)
-        stroke = waves.stroke or 0.0
-    # beyond the paddle's reach and a quarter wavelength out, where the absorbing paddle's
-    # gauge does not see each placed particle as an incoming wave
-    travel = 0.5 * stroke * (1.0 + absorption_room(case)) + 2.0 * h
+    # a quarter out, where the absorbing paddle's gauge does not see each placed particle as
+    # an incoming wave
     x_from = profile.x_start + max(travel, 0.25 * reach)
-    return x_from, max(x_from + h, profile.x_start + reach)
+    return x_from, max(x_from + case.numerics.particle_spacing, profile.x_start + reach)
 
 
 def _overtopping_x(case: Case, profile: FlumeProfile) -> float | None:

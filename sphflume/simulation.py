@@ -107,8 +107,10 @@ class Model:
         bed_z: float,
         drain_zone: tuple[float, float] | None = None,
         return_zone: tuple[float, float] | None = None,
+        spacing: float = 0.0,
     ):
         self.physics = physics
+        self.spacing = spacing  # the lattice's dx (where returned water is placed)
         self.drain_zone = drain_zone
         self.return_zone = return_zone
         self.returned_particles, self.returned_volume, self.return_column = 0, 0.0, 0
@@ -186,7 +188,7 @@ class Model:
         if drained.size == 0:
             self.reused_ids = np.zeros(0, dtype=np.int64)
             return p
-        dx = math.sqrt(float(np.median(p.m[p.kind == FLUID])) / self.physics.eos.rho0)
+        dx = self.spacing
         x_from, x_to = self.return_zone
         columns = max(1, int((x_to - x_from) / dx))
         fluid = np.flatnonzero(p.kind == FLUID)
@@ -201,9 +203,8 @@ class Model:
             if column.size == 0:
                 column = fluid[np.argsort(np.abs(p.x[fluid] - x0))[:1]]
             top = column[np.argmax(p.z[column])]
-            values = {name: getattr(p, name)[k] for name in Particles._fields}
             z0 = p.z[top] + placed_in[slot] * dx
-            values.update(x=x0, z=z0, u=p.u[top], w=p.w[top], rho=p.rho[top])
+            values = dict(x=x0, z=z0, u=p.u[top], w=p.w[top], rho=p.rho[top], m=p.m[k])
             values.update(kind=FLUID, nx=0.0, nz=0.0)
             for name in Particles._fields:
                 new[name].append(values[name])
@@ -394,6 +395,7 @@ def make_model(setup: Setup) -> Model:
         bed_z=float(setup.profile.bed[0, 1]),
         drain_zone=setup.drain_zone,
         return_zone=setup.return_zone,
+        spacing=setup.dx,
     )
 
 
