@@ -56,7 +56,7 @@ from sphflume.studies.resolution import (  # noqa: E402  (the study's judgement,
     spacing_for_change,
 )
 from sphflume.studies.study import analyse as judge  # noqa: E402
-from sphflume.studies.study import draw_error_against_wall_time  # noqa: E402
+from sphflume.studies.study import draw_error_against_wall_time, throughput  # noqa: E402
 
 CONFIGS = [ROOT / "cases" / "saville" / f"config{k}.toml" for k in (1, 2, 3, 4)]
 DEFAULT_DX = "0.1,0.075,0.05"
@@ -292,12 +292,6 @@ def needed_resolution(
     return line
 
 
-def _throughput(row: dict[str, Any]) -> float | None:
-    if not (row.get("particles") and row.get("steps") and row.get("wall_time_s")):
-        return None
-    return row["particles"] * row["steps"] / row["wall_time_s"]
-
-
 def _fmt(value: float | None, spec: str) -> str:
     return "-" if value is None else format(value, spec)
 
@@ -398,7 +392,7 @@ def page_text(
             lines.append(
                 f"| {case} | {row['dx_m']:g} | {row['q_star']:.3g} | "
                 f"{_fmt(row['error'], '+.1%')} | {against} | {_fmt(row['wall_time_s'], '.0f')} | "
-                f"{_fmt(_throughput(row), ',.0f')} |"
+                f"{_fmt(throughput(row), ',.0f')} |"
             )
         for row in item["failed"]:
             lines.append(

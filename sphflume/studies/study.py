@@ -19,6 +19,7 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from sphflume.batch import read_summary
 from sphflume.machine import describe
 from sphflume.output.atomic import atomic_write_text
 from sphflume.studies.quantities import Quantity, parse_quantity, value_of
@@ -42,7 +43,7 @@ def run_rows(
     found = []
     for row in table:
         folder = Path(out_dir) / row["folder"]
-        summary = _read_json(folder / "summary.json")
+        summary = read_summary(folder)
         value = None
         if row["status"] == "completed" and summary is not None:
             value = value_of(quantity, summary, folder)
@@ -56,7 +57,7 @@ def run_rows(
                 "particles": row["particles"],
                 "steps": row["steps"],
                 "wall_time_s": row["wall_time_s"],
-                "particle_steps_per_s": _throughput(row),
+                "particle_steps_per_s": throughput(row),
                 "value": value,
                 "reference": _reference(summary, quantity),
             }
@@ -64,14 +65,8 @@ def run_rows(
     return found
 
 
-def _read_json(path: Path) -> dict[str, Any] | None:
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-
-
-def _throughput(row: dict[str, Any]) -> float | None:
+def throughput(row: dict[str, Any]) -> float | None:
+    """particles x steps / wall time of a batch row (None where a number is missing)."""
     if not (row.get("particles") and row.get("steps") and row.get("wall_time_s")):
         return None
     return row["particles"] * row["steps"] / row["wall_time_s"]
