@@ -29,6 +29,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
+from sphflume.checkpoint import CHECKPOINT  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
 OUT = ROOT / "runs" / "saville_long"
@@ -58,7 +59,13 @@ def run(spec: tuple[int, float], threads: int) -> str:
     command += ["--set", f"numerics.particle_spacing={dx}", "--threads", str(threads)]
     for setting in SETTINGS:
         command += ["--set", setting]
-    code = run_recorded(command, out, OUT / f"{out.name}.log", ROOT)
+    # An interrupted run (a stopped session, a signal) goes on from its last checkpoint; its
+    # record keeps the commit it started at and says from which commit it was resumed.
+    resumed = (out / CHECKPOINT).exists()
+    if resumed:
+        command.append("--resume")
+    log = OUT / f"{out.name}{'.resumed' if resumed else ''}.log"
+    code = run_recorded(command, out, log, ROOT, keep_record=resumed)
     return f"{out.name}: exit {code}"
 
 

@@ -53,16 +53,26 @@ def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) 
     ]
 
 
-def run_recorded(command: list[str], out: Path, log: Path, root: Path) -> int:
+def run_recorded(
+    command: list[str], out: Path, log: Path, root: Path, keep_record: bool = False
+) -> int:
     """Run ``python -m sphflume run ...`` into ``out``, its output into ``log``, after writing
-    ``out/script_run.json`` (the commit and command the page shows beside the run)."""
+    ``out/script_run.json`` (the commit and command the page shows beside the run). With
+    ``keep_record`` (a resumed run) the record it started with stays, and gains the commit
+    and command of each resumption."""
     import json
     import subprocess
 
     from bench import machine
 
     out.mkdir(parents=True, exist_ok=True)
-    record = {"commit": machine()["commit"], "command": " ".join(command[2:])}
-    (out / "script_run.json").write_text(json.dumps(record, indent=1), encoding="utf-8")
+    path = out / "script_run.json"
+    now = {"commit": machine()["commit"], "command": " ".join(command[2:])}
+    if keep_record and path.exists():
+        record = json.loads(path.read_text(encoding="utf-8"))
+        record.setdefault("resumed", []).append(now)
+    else:
+        record = now
+    path.write_text(json.dumps(record, indent=1), encoding="utf-8")
     with log.open("w") as stream:
         return subprocess.call(command, cwd=root, stdout=stream, stderr=stream)
