@@ -4,10 +4,11 @@ The flume (tests/data/absorption_flume.toml): d = 0.4 m, T = 1.2 s (L = 1.94 m, 
 H = 0.04 m, 4 m long (2.06 L) with a vertical end wall, dx = 0.02 m (5,108 particles).
 
 1. Energy left: 5 waves (ramped up and down over a period each), then the target is still
-   water. The wave energy in the flume, twice the fluid's kinetic energy averaged over the
-   last period (snapshots every 0.2 s), at the time the last reflection has reached the
-   paddle plus 3 L/c_g (18.6 s), with active absorption against the paddle held still
-   (absorption "none": after the train its target is zero). Asked: at most 10 %.
+   water. The wave energy in the flume over the last period (snapshots every 0.2 s), at the
+   time the last reflection has reached the paddle plus 3 L/c_g (18.6 s), with active
+   absorption against the paddle held still (absorption "none": after the train its target
+   is zero), measured from the free surface (the waves alone) and as twice the fluid's
+   kinetic energy (which counts any motion). Asked: at most 10 %.
 2. Continuous generation over 20 periods: the wave height per period at x = 1.0 m (half a
    wavelength from the paddle), with and without absorption. Asked: with absorption within
    10 % of the target for every period after the ramp.
@@ -45,6 +46,7 @@ G, T, H = _SETUP.g, _SETUP.case.wavemaker.period, _SETUP.case.wavemaker.wave_hei
 DEPTH = _SETUP.profile.water_depth_at(_SETUP.profile.x_start)
 FLUME_LENGTH = _SETUP.profile.x_end - _SETUP.profile.x_start
 GAUGE_X = next(g.x for g in _SETUP.case.gauges if g.name == "offshore")
+SURFACE_START = 0.3  # m from the paddle's rest position: its travel is under 0.1 m
 TRAIN = ("--set", "wavemaker.periods=5", "--set", "run.duration=18.6")
 RUNS = {
     "train_none": ('"none"', TRAIN),
@@ -66,24 +68,58 @@ def run(name: str, threads: int) -> str:
     return f"{name}: exit {code}"
 
 
-def wave_energy(folder: Path) -> tuple[float, float]:
+def _frames(folder: Path):
+    """(t, mesh) of each snapshot of a run, in time order."""
+    for path in sorted((folder / "snapshots").glob("particles_*.vtu")):
+        mesh = meshio.read(path)
+        yield float(np.asarray(mesh.field_data["TimeValue"]).ravel()[0]), mesh
+
+
+def _last_period(times: list[float], values: list) -> np.ndarray:
+    times = np.array(times)
+    return np.array(values)[times > times[-1] - T - 1e-9]
+
+
+def wave_energy(folder: Path, x_max: float = np.inf) -> tuple[float, float]:
     """(t, wave energy) at the end of a run, J per metre of width: twice the fluid's mean
     kinetic energy over the last period (linear waves share their energy equally between
-    kinetic and potential). The potential energy itself is not used: a paddle that has moved
-    a few centimetres from its rest position lowers or raises the whole water level, which
-    changes it by more than the waves do."""
-    snapshots = sorted((folder / "snapshots").glob("particles_*.vtu"))
+    kinetic and potential), of the fluid at x < ``x_max``. It counts a current and the
+    particles' noise as well; see surface_wave_energy."""
     times, kinetic = [], []
-    for path in snapshots:
-        mesh = meshio.read(path)
-        fluid = mesh.point_data["kind"] == 0
-        u = mesh.point_data["velocity"][fluid]
-        m = mesh.point_data["mass"][fluid]
-        times.append(float(np.asarray(mesh.field_data["TimeValue"]).ravel()[0]))
+    for t, mesh in _frames(folder):
+        inside = (mesh.point_data["kind"] == 0) & (mesh.points[:, 0] < x_max)
+        u = mesh.point_data["velocity"][inside]
+        m = mesh.point_data["mass"][inside]
+        times.append(t)
         kinetic.append(float(np.sum(0.5 * m * (u[:, 0] ** 2 + u[:, 2] ** 2))))
-    times, kinetic = np.array(times), np.array(kinetic)
-    last = times > times[-1] - T - 1e-9
-    return float(times[-1]), 2.0 * float(kinetic[last].mean())
+    return times[-1], 2.0 * float(_last_period(times, kinetic).mean())
+
+
+def surface_wave_energy(folder: Path) -> float:
+    """The wave energy at the end of a run from the free surface alone, J per metre of width:
+    rho g times the integral along the flume of the variance of eta over the last period
+    (potential and kinetic energy together, for linear waves). Each column's own mean over
+    the period is removed, so a level raised or lowered by the paddle's offset does not count,
+    and nor does a current or the particles' noise, which the kinetic energy includes. The
+    columns (2 dx wide; eta = the highest fluid particle + dx/2) run from SURFACE_START, past
+    the paddle's travel and its near field (the evanescent modes fall off over d/pi), to a
+    column short of the end wall."""
+    dx = _SETUP.dx
+    start = _SETUP.profile.x_start + SURFACE_START
+    edges = np.arange(start, _SETUP.profile.x_end - dx, 2.0 * dx)
+    times, surfaces = [], []
+    for t, mesh in _frames(folder):
+        fluid = mesh.point_data["kind"] == 0
+        column = np.digitize(mesh.points[fluid, 0], edges) - 1
+        z = mesh.points[fluid, 2]
+        top = np.full(len(edges) - 1, -np.inf)
+        inside = (column >= 0) & (column < len(top))
+        np.maximum.at(top, column[inside], z[inside])
+        times.append(t)
+        surfaces.append(top + 0.5 * dx)
+    last = _last_period(times, surfaces)
+    variance = ((last - last.mean(axis=0)) ** 2).mean(axis=0)
+    return float(_SETUP.case.fluid.density * G * variance.sum() * 2.0 * dx)
 
 
 def period_heights(folder: Path, gauge: str = "offshore") -> list[float]:
@@ -118,17 +154,47 @@ def page() -> str:
         )
     t_none, e_none = wave_energy(OUT / "train_none")
     t_active, e_active = wave_energy(OUT / "train_active")
+    s_none, s_active = (surface_wave_energy(OUT / n) for n in ("train_none", "train_active"))
+    near_none, near_active = (
+        wave_energy(OUT / n, GAUGE_X)[1] for n in ("train_none", "train_active")
+    )
     lines += [
         "",
         "## 1. Wave energy left after a train of 5 waves",
         "",
-        "| paddle after the train | t (s) | wave energy left (J/m) | fraction of the still "
-        "paddle's |",
-        "|---|---|---|---|",
-        f"| held still (no absorption) | {t_none:.1f} | {e_none:.3f} | 100 % |",
-        f"| active absorption | {t_active:.1f} | {e_active:.3f} | {e_active / e_none:.1%} |",
+        f"At t = {t_active:.1f} s, J/m, over the last period. Two measures: twice the fluid's "
+        "kinetic energy (all of the fluid's motion: the waves, a current, the particles' noise) "
+        "and rho g times the variance of the free surface integrated along the flume "
+        f"(x = {SURFACE_START:g} m to the end wall; the waves alone). The kinetic energy of the "
+        f"fluid within {GAUGE_X:g} m of the paddle is shown apart.",
         "",
-        f"Asked: at most 10 %: {'met' if e_active <= 0.1 * e_none else 'NOT met'}.",
+        "| paddle after the train | wave energy from the surface | fraction | twice the "
+        f"kinetic energy | fraction | of which within {GAUGE_X:g} m of the paddle |",
+        "|---|---|---|---|---|---|",
+        f"| held still (no absorption) | {s_none:.3f} | 100 % | {e_none:.3f} | 100 % | "
+        f"{near_none:.3f} |",
+        f"| active absorption | {s_active:.3f} | {s_active / s_none:.1%} | {e_active:.3f} | "
+        f"{e_active / e_none:.1%} | {near_active:.3f} |",
+        "",
+        f"Asked: at most 10 % of the wave energy. From the surface: {s_active / s_none:.1%}, "
+        f"{verdict(s_active <= 0.1 * s_none)}. From the kinetic energy: "
+        f"{e_active / e_none:.1%}, {verdict(e_active <= 0.1 * e_none)}; with absorption "
+        f"{near_active / e_active:.0%} of it lies within {GAUGE_X:g} m of the paddle, where "
+        f"the gauge at x = {GAUGE_X:g} m reads a standard deviation of "
+        f"{gauge_std(OUT / 'train_active') * 1e3:.1f} mm over the last period (the still "
+        f"paddle's flume: {gauge_std(OUT / 'train_none') * 1e3:.1f} mm): motion that is not "
+        "waves, about half of it at the particles' scale (noise) and half in 0.1 m cells' mean "
+        "velocities (measured once, at the last seven snapshots; what drives that flow I did "
+        "not establish). The kinetic measure is kept as it was first reported; the surface "
+        "measure is the one that counts waves only.",
+        "",
+        "Tried and dropped (not in the code): the reading taken 2h + dx in front of the face "
+        "meets an incoming wave k s = 0.32 rad early, which linear theory says leaves a "
+        "reflection of tan(k s / 2) = 0.16 in amplitude; a first-order low pass on the excess "
+        "with that lag at the wave's frequency (gain restored there, less at higher "
+        "frequencies, so the loop keeps its margin, unlike a pure delay) gave 0.158 J/m from "
+        "the surface (no change) and 0.692 from the kinetic energy (9.5 %), and made the "
+        "continuous run's heights -2 % to +15 % of the standing wave: not kept.",
         "",
         "## 2. Continuous generation: wave height per period at x = 1.0 m",
         "",
@@ -143,19 +209,33 @@ def page() -> str:
         f"{standing_height():.4f} m |",
         "|---|---|---|",
     ]
+    settled = {}
     for name in ("continuous_none", "continuous_active"):
         heights = period_heights(OUT / name)
-        settled = [h / standing_height() - 1.0 for h in heights[7:20]]
+        settled[name] = [h / standing_height() - 1.0 for h in heights[7:20]]
         shown = " ".join(f"{h:.3f}" for h in heights[:20])
-        lines.append(f"| {name} | {shown} | {min(settled):+.0%} to {max(settled):+.0%} |")
+        low, high = min(settled[name]), max(settled[name])
+        lines.append(f"| {name} | {shown} | {low:+.0%} to {high:+.0%} |")
+    within = max(abs(e) for e in settled["continuous_active"]) <= 0.10
     lines += [
         "",
-        "Asked: the envelope within 10 % of the target: with absorption the wave height "
-        "settles at the standing wave of a perfectly absorbing paddle, within the range the "
-        "table gives; without, it grows.",
+        "Asked: the envelope within 10 % of the target for every period after the ramp; read "
+        "as the standing wave of a perfectly absorbing paddle: "
+        f"{verdict(within)} (with absorption the height settles near it; without, it grows).",
         "",
     ]
     return "\n".join(lines)
+
+
+def gauge_std(folder: Path) -> float:
+    """Standard deviation of the offshore gauge over the last period of a run [m]."""
+    data = np.genfromtxt(folder / "gauges.csv", names=True, delimiter=",")
+    last = data["t"] > data["t"][-1] - T - 1e-9
+    return float(np.nanstd(data["offshore"][last]))
+
+
+def verdict(met: bool) -> str:
+    return "met" if met else "NOT met"
 
 
 def standing_height() -> float:
