@@ -343,13 +343,14 @@ def page_text(
         f"- page written {page.get('date', '?')} at commit {page.get('commit', '?')} by "
         f"`{page.get('command', '?')}`",
         "",
-        "## All runs",
+        "## All runs: the shipped cases (first-order paddle without absorption, waves 2-6)",
         "",
         batch.markdown_table(table),
         "",
         "Q* = q / (H sqrt(g H)), the mean discharge over the window of summary.json "
         "(`overtopping.window`); error = (Q* - reference) / reference where the case cites one.",
         "",
+        *twenty_wave_section(),
         "## Laboratory values",
         "",
         LABORATORY_NOTE,
@@ -414,6 +415,29 @@ def page_text(
     ]
     lines += ["", f"![error against wall time]({plot_name})", ""]
     return "\n".join(lines)
+
+
+def twenty_wave_section() -> list[str]:
+    """The runs over 20 waves with the laboratory's wavemaker (scripts/saville_long_runs.py),
+    from their kept results; nothing while there are none."""
+    from saville_long_runs import KEPT, kept_runs, window_table
+
+    if not kept_runs():
+        return []
+    return [
+        "## Over 20 waves: absorbing second-order paddle, draining basin with its return",
+        "",
+        'The shipped cases with `wavemaker.absorption = "active"`, `wavemaker.order = 2`, '
+        "`flume.shape.basin_drains = true`, `flume.shape.basin_returns = true`, "
+        "`run.duration = 106` and the window of waves 2-20 (`overtopping.last_wave = 20`); Q* "
+        "over waves 2-6 of the same runs beside it. Written by `scripts/saville_long_runs.py` "
+        f"from the results kept in `{KEPT.relative_to(ROOT)}`; each wave's volume and height "
+        "in `docs/validation/saville_long_runs.md`. The height at x = 7 m is max - min of each "
+        "wave, incident and reflected together (their separation is issue 16's).",
+        "",
+        *window_table(),
+        "",
+    ]
 
 
 def diagnosis_section() -> list[str]:

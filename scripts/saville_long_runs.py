@@ -12,9 +12,13 @@ is issue 16's), the mean and standard deviation of the volumes of waves 2-20, Q*
 still-water level that what was not returned implies.
 
     python scripts/saville_long_runs.py --runs 1:0.1 [--threads 1] [--jobs 2]
-    python scripts/saville_long_runs.py --collect      # the page from runs/saville_long
+    python scripts/saville_long_runs.py --collect      # the pages from the kept results
 
-writes docs/validation/saville_long_runs.md.
+writes docs/validation/saville_long_runs.md. Each completed run's summary.json, CSV series,
+script record and the absorbing paddle's final state (paddle.json, from the checkpoint) are
+kept in cases/saville/long_results (in git), from which the page, and the 20-wave table of
+cases/saville/VALIDATION.md (``window_table``, used by scripts/saville_convergence.py), are
+written; the run folders stay in runs/saville_long.
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ from sphflume.checkpoint import CHECKPOINT  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
 OUT = ROOT / "runs" / "saville_long"
+KEPT = ROOT / "cases" / "saville" / "long_results"
+KEPT_FILES = ("summary.json", "overtopping.csv", "gauges.csv", "script_run.json")
 PAGE = ROOT / "docs" / "validation" / "saville_long_runs.md"
 SETTINGS = (
     'wavemaker.absorption="active"',
@@ -66,7 +72,26 @@ def run(spec: tuple[int, float], threads: int) -> str:
         command.append("--resume")
     log = OUT / f"{out.name}{'.resumed' if resumed else ''}.log"
     code = run_recorded(command, out, log, ROOT, keep_record=resumed)
+    if (out / "summary.json").exists():
+        keep(out)
     return f"{out.name}: exit {code}"
+
+
+def keep(out: Path) -> None:
+    """Copy what the pages need of a finished run into KEPT (atomically, file by file)."""
+    import shutil
+
+    from sphflume.checkpoint import read_checkpoint
+
+    target = KEPT / out.name
+    target.mkdir(parents=True, exist_ok=True)
+    for name in KEPT_FILES:
+        if (out / name).exists():
+            shutil.copyfile(out / name, target / f".{name}.tmp")
+            (target / f".{name}.tmp").replace(target / name)
+    state = read_checkpoint(out / CHECKPOINT).particles.get("wavemaker")
+    paddle = {"offset_m": None if state is None else float(state[0])}
+    (target / "paddle.json").write_text(json.dumps(paddle, indent=1), encoding="utf-8")
 
 
 def run_lines(path: Path) -> list[str]:
@@ -81,7 +106,7 @@ def run_lines(path: Path) -> list[str]:
     label = "" if returns else ", **without the return** (drained water lost)"
     lines = [
         f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m{label} "
-        f"(`runs/saville_long/{path.name}`)",
+        f"(`cases/saville/long_results/{path.name}`)",
         "",
         f"Commit {record['commit']}; {summary['steps']:,} steps to t = "
         f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
@@ -123,14 +148,12 @@ def run_lines(path: Path) -> list[str]:
 
 
 def _paddle_line(path: Path) -> str:
-    """Where the absorbing paddle ended: its offset from the target motion (checkpoint)."""
-    from sphflume.checkpoint import CHECKPOINT, read_checkpoint
-
-    state = read_checkpoint(path / CHECKPOINT).particles.get("wavemaker")
-    if state is None:
+    """Where the absorbing paddle ended: its offset from the target motion."""
+    offset = json.loads((path / "paddle.json").read_text(encoding="utf-8"))["offset_m"]
+    if offset is None:
         return "- paddle: no absorber state in the checkpoint"
     return (
-        f"- absorbing paddle: offset from its target motion {state[0]:+.3f} m at the end "
+        f"- absorbing paddle: offset from its target motion {offset:+.3f} m at the end "
         "(the drift correction pulls it back over 4 periods; since 3910602 it is held within "
         "one target excursion, 0.62 m here)"
     )
@@ -140,10 +163,59 @@ def _g(value: float | None) -> str:
     return "-" if value is None else f"{value:.4g}"
 
 
+def kept_runs(kept: Path = KEPT) -> list[Path]:
+    """The kept runs, by configuration and then from the coarsest dx."""
+
+    def order(path: Path) -> tuple[str, float, str]:
+        config, _, rest = path.name.partition("_dx")
+        dx, _, variant = rest.partition("_")
+        return config, -float(dx), variant
+
+    found = [p for p in kept.glob("config*_dx*") if (p / "summary.json").exists()]
+    return sorted(found, key=order)
+
+
+def window_table(kept: Path = KEPT) -> list[str]:
+    """The 20-wave runs in one table (for cases/saville/VALIDATION.md): per configuration and
+    dx, Q* over waves 2-20 and 2-6, the wave volumes' mean and spread, the offshore heights,
+    the still-water level's fall, and what the run cost."""
+    lines = [
+        "| case | dx (m) | particles | wall time (s) | commit | Q*, waves 2-20 | Q*, waves 2-6 "
+        "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H | "
+        "level fall (m) | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for path in kept_runs(kept):
+        summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
+        record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
+        if not summary["inputs"]["flume"]["shape"].get("basin_returns", False):
+            continue  # the page has the run without the return; the table compares like runs
+        block = summary["overtopping"]
+        short, _ = overtopping_of(path, summary, (2, 6))
+        window = block.get("window") or {}
+        heights = [
+            w["offshore_height_m"] for w in block["waves"][1:20] if w.get("offshore_height_m")
+        ]
+        within = sum(abs(h / TARGET_HEIGHT - 1) <= 0.10 for h in heights)
+        spread = (
+            f"{_g(window.get('wave_volume_mean_m2'))} +- {_g(window.get('wave_volume_std_m2'))}"
+        )
+        lines.append(
+            f"| {summary['case']} | {summary['particle_spacing_m']:g} | "
+            f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | "
+            f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
+            f"{spread} | {within} of {len(heights)} | "
+            f"{summary['balance'].get('still_water_level_fall_m', 0.0):.3f} | "
+            f"{summary['status']} |"
+        )
+    return lines
+
+
 def page() -> str:
     title = "Saville overtopping over 20 waves (issue 15)"
     lines = page_header(title, "saville_long_runs.py", PAGE, ROOT, __doc__)
-    for path in sorted(p for p in OUT.glob("config*_dx*") if (p / "summary.json").exists()):
+    lines += ["## All runs", "", *window_table(), ""]
+    for path in kept_runs():
         lines += run_lines(path)
     return "\n".join(lines)
 
