@@ -49,6 +49,10 @@ SETTINGS = (
     "overtopping.last_wave=20",
 )
 TARGET_HEIGHT = 1.0
+# gauges beside the offshore one (x = 7 m) for the incident/reflected split: spacings of 1.5-5.5
+# m, L/15 to L/4 of the 22 m wave there, away from the split's singular spacings (L/2)
+ARRAY_X = (3.0, 5.0, 8.5)
+OFFSHORE_ARRAY = ("array_3", "array_5", "offshore", "array_8.5")
 
 
 def folder(config: int, dx: float) -> Path:
@@ -63,7 +67,7 @@ def run(spec: tuple[int, float], threads: int) -> str:
     case = ROOT / "cases" / "saville" / f"config{config}.toml"
     command = [sys.executable, "-m", "sphflume", "run", str(case), "--out", str(out)]
     command += ["--set", f"numerics.particle_spacing={dx}", "--threads", str(threads)]
-    for setting in SETTINGS:
+    for setting in (*SETTINGS, gauges_setting(case)):
         command += ["--set", setting]
     # An interrupted run (a stopped session, a signal) goes on from its last checkpoint; its
     # record keeps the commit it started at and says from which commit it was resumed.
@@ -75,6 +79,15 @@ def run(spec: tuple[int, float], threads: int) -> str:
     if (out / "summary.json").exists():
         keep(out)
     return f"{out.name}: exit {code}"
+
+
+def gauges_setting(case: Path) -> str:
+    """``gauges=[...]``: the case's own gauges and the offshore array."""
+    import tomllib
+
+    gauges = tomllib.loads(case.read_text(encoding="utf-8"))["gauges"]
+    gauges += [{"name": f"array_{x:g}", "x": x} for x in ARRAY_X]
+    return "gauges=[" + ", ".join(f'{{name="{g["name"]}", x={g["x"]}}}' for g in gauges) + "]"
 
 
 def keep(out: Path) -> None:
