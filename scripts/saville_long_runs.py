@@ -52,7 +52,7 @@ TARGET_HEIGHT = 1.0
 # gauges beside the offshore one (x = 7 m) for the incident/reflected split: spacings of 1.5-5.5
 # m, L/15 to L/4 of the 22 m wave there, away from the split's singular spacings (L/2)
 ARRAY_X = (3.0, 5.0, 8.5)
-OFFSHORE_ARRAY = ("array_3", "array_5", "offshore", "array_8.5")
+OFFSHORE_ARRAY = ("array_3", "array_5", "offshore", "array_8_5")
 
 
 def folder(config: int, dx: float) -> Path:
@@ -86,7 +86,7 @@ def gauges_setting(case: Path) -> str:
     import tomllib
 
     gauges = tomllib.loads(case.read_text(encoding="utf-8"))["gauges"]
-    gauges += [{"name": f"array_{x:g}", "x": x} for x in ARRAY_X]
+    gauges += [{"name": f"array_{x:g}".replace(".", "_"), "x": x} for x in ARRAY_X]
     return "gauges=[" + ", ".join(f'{{name="{g["name"]}", x={g["x"]}}}' for g in gauges) + "]"
 
 
