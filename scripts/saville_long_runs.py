@@ -31,10 +31,15 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
+import numpy as np  # noqa: E402
 from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
+from sphflume.build import build_setup  # noqa: E402
+from sphflume.case.io import validate_case  # noqa: E402
 from sphflume.checkpoint import CHECKPOINT  # noqa: E402
+from sphflume.diagnostics.overtopping import wave_starts  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
+from sphflume.diagnostics.reflection import ArrayGeometry, RegularSplit, split_regular  # noqa: E402
 
 OUT = ROOT / "runs" / "saville_long"
 KEPT = ROOT / "cases" / "saville" / "long_results"
@@ -107,6 +112,30 @@ def keep(out: Path) -> None:
     (target / "paddle.json").write_text(json.dumps(paddle, indent=1), encoding="utf-8")
 
 
+def offshore_splits(path: Path, summary: dict) -> list[RegularSplit | None]:
+    """Wave n's incident and reflected heights at x = 7 m (the offshore gauge's n-th wave, as
+    the summary counts it there), from the offshore array; [] for a run without it."""
+    data = np.genfromtxt(path / "gauges.csv", names=True, delimiter=",")
+    if not all(name in data.dtype.names for name in OFFSHORE_ARRAY):
+        return []
+    source = str(path / "summary.json")
+    setup = build_setup(validate_case(summary["inputs"], source), source)
+    wavemaker = setup.case.wavemaker
+    x = {g.name: g.x for g in setup.case.gauges}
+    geometry = ArrayGeometry.along(
+        [x[name] for name in OFFSHORE_ARRAY],
+        x["offshore"],
+        setup.profile.water_depth_at,
+        wavemaker.period,
+        setup.g,
+    )
+    t = data["t"]
+    starts = wave_starts(t, data["offshore"], wavemaker.wave_height, wavemaker.period)
+    eta = np.array([data[name] for name in OFFSHORE_ARRAY])
+    found = {s.t_start: s for s in split_regular(t, eta, geometry, wavemaker.period, starts)}
+    return [found.get(start) for start in starts]
+
+
 def run_lines(path: Path) -> list[str]:
     summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
     record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
@@ -127,29 +156,36 @@ def run_lines(path: Path) -> list[str]:
         f"{balance['particles_lost']}.",
         "",
         "| wave | start (s) | complete | overtopped volume (m^2/m) | height at x = 7 m (m) | "
-        "against H = 1 m |",
-        "|---|---|---|---|---|---|",
+        "against H = 1 m | incident height at x = 7 m (m) | against H | reflection |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
+    splits = offshore_splits(path, summary)
     for number, wave in enumerate(waves, start=1):
         height = wave.get("offshore_height_m")
-        against = "-" if height is None else f"{height / TARGET_HEIGHT - 1:+.0%}"
-        shown = "-" if height is None else f"{height:.3f}"
+        split = splits[number - 1] if number <= len(splits) else None
         lines.append(
             f"| {number} | {wave['t_start_s']:.2f} | {'yes' if wave['complete'] else 'no'} | "
-            f"{wave['overtopped_volume_m2']:.3f} | {shown} | {against} |"
+            f"{wave['overtopped_volume_m2']:.3f} | {_height(height)} | "
+            f"{_height(split and split.incident_height)} | "
+            f"{'-' if split is None else f'{split.reflection:.2f}'} |"
         )
     heights = [w["offshore_height_m"] for w in waves[1:20] if w.get("offshore_height_m")]
-    within = sum(abs(h / TARGET_HEIGHT - 1) <= 0.10 for h in heights)
+    incident = window_incident(splits)
     mean, std = window.get("wave_volume_mean_m2"), window.get("wave_volume_std_m2")
     lines += [
         "",
         f"- waves {window.get('first_wave')}-{window.get('last_wave')}: volume per wave "
         f"{_g(mean)} +- {_g(std)} m^2/m (mean +- standard deviation); Q* = {_g(block['q_star'])}"
         f" (waves 2-6: Q* = {_g(short.get('q_star'))})",
-        f"- height at x = 7 m within 10 % of H for {within} of waves 2-{len(heights) + 1} "
-        f"({min(heights):.3f}-{max(heights):.3f} m)"
+        f"- height at x = 7 m (max - min) within 10 % of H for {within_target(heights)} of "
+        f"waves 2-{len(heights) + 1} ({min(heights):.3f}-{max(heights):.3f} m)"
         if heights
         else "- no offshore heights",
+        f"- incident height at x = 7 m within 10 % of H for {within_target(incident)} of waves "
+        f"2-20 ({min(incident):.3f}-{max(incident):.3f} m); reflection coefficient "
+        f"{_reflections(splits)}"
+        if incident
+        else "- no offshore array: no incident/reflected split",
         _paddle_line(path),
         f"- draining basin: {balance.get('drained_particles', 0)} particles, "
         f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed, "
@@ -170,6 +206,29 @@ def _paddle_line(path: Path) -> str:
         "(the drift correction pulls it back over 4 periods; since 3910602 it is held within "
         "one target excursion, 0.62 m here)"
     )
+
+
+def _height(value: float | None) -> str:
+    """'height | against the target' cells."""
+    if value is None:
+        return "- | -"
+    return f"{value:.3f} | {value / TARGET_HEIGHT - 1:+.0%}"
+
+
+def window_incident(splits: list[RegularSplit | None]) -> list[float]:
+    """The incident heights of waves 2-20 that could be split."""
+    return [s.incident_height for s in splits[1:20] if s is not None]
+
+
+def _reflections(splits: list[RegularSplit | None]) -> str:
+    values = [s.reflection for s in splits[1:20] if s is not None]
+    return f"{min(values):.2f}-{max(values):.2f} (median {float(np.median(values)):.2f})"
+
+
+def within_target(heights: list[float]) -> str:
+    """'n of m' heights within 10 % of the target."""
+    within = sum(abs(h / TARGET_HEIGHT - 1) <= 0.10 for h in heights)
+    return f"{within} of {len(heights)}"
 
 
 def _g(value: float | None) -> str:
@@ -194,9 +253,9 @@ def window_table(kept: Path = KEPT) -> list[str]:
     the still-water level's fall, and what the run cost."""
     lines = [
         "| case | dx (m) | particles | wall time (s) | commit | Q*, waves 2-20 | Q*, waves 2-6 "
-        "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H | "
-        "level fall (m) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H (max - min) | "
+        "incident heights at x = 7 m within 10 % of H | level fall (m) | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path in kept_runs(kept):
         summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
@@ -209,7 +268,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
         heights = [
             w["offshore_height_m"] for w in block["waves"][1:20] if w.get("offshore_height_m")
         ]
-        within = sum(abs(h / TARGET_HEIGHT - 1) <= 0.10 for h in heights)
+        incident = window_incident(offshore_splits(path, summary))
         spread = (
             f"{_g(window.get('wave_volume_mean_m2'))} +- {_g(window.get('wave_volume_std_m2'))}"
         )
@@ -217,7 +276,8 @@ def window_table(kept: Path = KEPT) -> list[str]:
             f"| {summary['case']} | {summary['particle_spacing_m']:g} | "
             f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | "
             f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
-            f"{spread} | {within} of {len(heights)} | "
+            f"{spread} | {within_target(heights)} | "
+            f"{within_target(incident) if incident else '-'} | "
             f"{summary['balance'].get('still_water_level_fall_m', 0.0):.3f} | "
             f"{summary['status']} |"
         )
