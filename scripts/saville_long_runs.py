@@ -6,8 +6,10 @@ Each run is a shipped Saville configuration (cases/saville/configN.toml) with
 put back in front of the paddle; a run without it is labelled), ``run.duration = 106`` and
 ``overtopping.last_wave = 20`` (the 20th wave's start is reached by about t = 100 s). The page
 lists, per run, each wave's overtopped volume and the wave height at the offshore gauge
-(x = 7 m; max - min of the wave, incident and reflected together: the separation of the two
-is issue 16's), the mean and standard deviation of the volumes of waves 2-20, Q* over waves
+(x = 7 m; max - min of the wave, incident and reflected together) and, where the run recorded
+the offshore array (gauges at x = 3, 5, 7 and 8.5 m), the wave's incident height there and
+the reflection coefficient (``overtopping.incident_gauges``: least squares at the wave's
+frequency over the array, sphflume.diagnostics.reflection), the mean and standard deviation of the volumes of waves 2-20, Q* over waves
 2-6 against waves 2-20, what the draining basin removed and returned, and the fall of the
 still-water level that what was not returned implies.
 
@@ -34,12 +36,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import numpy as np  # noqa: E402
 from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
-from sphflume.build import build_setup  # noqa: E402
-from sphflume.case.io import validate_case  # noqa: E402
 from sphflume.checkpoint import CHECKPOINT  # noqa: E402
-from sphflume.diagnostics.overtopping import wave_starts  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
-from sphflume.diagnostics.reflection import ArrayGeometry, RegularSplit, split_regular  # noqa: E402
 
 OUT = ROOT / "runs" / "saville_long"
 KEPT = ROOT / "cases" / "saville" / "long_results"
@@ -112,35 +110,33 @@ def keep(out: Path) -> None:
     (target / "paddle.json").write_text(json.dumps(paddle, indent=1), encoding="utf-8")
 
 
-def offshore_splits(path: Path, summary: dict) -> list[RegularSplit | None]:
-    """Wave n's incident and reflected heights at x = 7 m (the offshore gauge's n-th wave, as
-    the summary counts it there), from the offshore array; [] for a run without it."""
-    data = np.genfromtxt(path / "gauges.csv", names=True, delimiter=",")
-    if not all(name in data.dtype.names for name in OFFSHORE_ARRAY):
-        return []
-    source = str(path / "summary.json")
-    setup = build_setup(validate_case(summary["inputs"], source), source)
-    wavemaker = setup.case.wavemaker
-    x = {g.name: g.x for g in setup.case.gauges}
-    geometry = ArrayGeometry.along(
-        [x[name] for name in OFFSHORE_ARRAY],
-        x["offshore"],
-        setup.profile.water_depth_at,
-        wavemaker.period,
-        setup.g,
-    )
-    t = data["t"]
-    starts = wave_starts(t, data["offshore"], wavemaker.wave_height, wavemaker.period)
-    eta = np.array([data[name] for name in OFFSHORE_ARRAY])
-    found = {s.t_start: s for s in split_regular(t, eta, geometry, wavemaker.period, starts)}
-    return [found.get(start) for start in starts]
+def with_array(summary: dict, path: Path) -> dict:
+    """The summary with ``overtopping.incident_gauges`` in its inputs where the run recorded
+    the offshore array but was started without the key (the runs of this page's first
+    campaign), so that the analysis splits each wave."""
+    data = np.genfromtxt(path / "gauges.csv", names=True, delimiter=",", max_rows=1)
+    overtopping = summary["inputs"].get("overtopping") or {}
+    if overtopping.get("incident_gauges") or not set(OFFSHORE_ARRAY) <= set(data.dtype.names):
+        return summary
+    inputs = {**summary["inputs"], "overtopping": {**overtopping}}
+    inputs["overtopping"]["incident_gauges"] = [n for n in OFFSHORE_ARRAY if n != "offshore"]
+    return {**summary, "inputs": inputs}
+
+
+def analysed(path: Path) -> tuple[dict, dict, dict]:
+    """(summary, overtopping over waves 2-20, over waves 2-6) of a kept run, recomputed from
+    its series by this version's analysis."""
+    summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
+    patched = with_array(summary, path)
+    window = summary["overtopping"]["window"]
+    long, _ = overtopping_of(path, patched, (window["first_wave"], window["last_wave"]))
+    short, _ = overtopping_of(path, patched, (2, 6))
+    return summary, long, short
 
 
 def run_lines(path: Path) -> list[str]:
-    summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
+    summary, block, short = analysed(path)
     record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
-    block = summary["overtopping"]
-    short, _ = overtopping_of(path, summary, (2, 6))
     window = block.get("window") or {}
     balance = summary["balance"]
     waves = block.get("waves") or []
@@ -159,18 +155,16 @@ def run_lines(path: Path) -> list[str]:
         "against H = 1 m | incident height at x = 7 m (m) | against H | reflection |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    splits = offshore_splits(path, summary)
     for number, wave in enumerate(waves, start=1):
-        height = wave.get("offshore_height_m")
-        split = splits[number - 1] if number <= len(splits) else None
+        reflection = wave.get("offshore_reflection")
         lines.append(
             f"| {number} | {wave['t_start_s']:.2f} | {'yes' if wave['complete'] else 'no'} | "
-            f"{wave['overtopped_volume_m2']:.3f} | {_height(height)} | "
-            f"{_height(split and split.incident_height)} | "
-            f"{'-' if split is None else f'{split.reflection:.2f}'} |"
+            f"{wave['overtopped_volume_m2']:.3f} | {_height(wave.get('offshore_height_m'))} | "
+            f"{_height(wave.get('offshore_incident_height_m'))} | "
+            f"{'-' if reflection is None else f'{reflection:.2f}'} |"
         )
-    heights = [w["offshore_height_m"] for w in waves[1:20] if w.get("offshore_height_m")]
-    incident = window_incident(splits)
+    heights = window_values(waves, "offshore_height_m")
+    incident = window_values(waves, "offshore_incident_height_m")
     mean, std = window.get("wave_volume_mean_m2"), window.get("wave_volume_std_m2")
     lines += [
         "",
@@ -183,7 +177,7 @@ def run_lines(path: Path) -> list[str]:
         else "- no offshore heights",
         f"- incident height at x = 7 m within 10 % of H for {within_target(incident)} of waves "
         f"2-20 ({min(incident):.3f}-{max(incident):.3f} m); reflection coefficient "
-        f"{_reflections(splits)}"
+        f"{_spread(window_values(waves, 'offshore_reflection'))}"
         if incident
         else "- no offshore array: no incident/reflected split",
         _paddle_line(path),
@@ -215,13 +209,12 @@ def _height(value: float | None) -> str:
     return f"{value:.3f} | {value / TARGET_HEIGHT - 1:+.0%}"
 
 
-def window_incident(splits: list[RegularSplit | None]) -> list[float]:
-    """The incident heights of waves 2-20 that could be split."""
-    return [s.incident_height for s in splits[1:20] if s is not None]
+def window_values(waves: list[dict], key: str) -> list[float]:
+    """``key`` of waves 2-20, where known."""
+    return [w[key] for w in waves[1:20] if w.get(key) is not None]
 
 
-def _reflections(splits: list[RegularSplit | None]) -> str:
-    values = [s.reflection for s in splits[1:20] if s is not None]
+def _spread(values: list[float]) -> str:
     return f"{min(values):.2f}-{max(values):.2f} (median {float(np.median(values)):.2f})"
 
 
@@ -258,17 +251,13 @@ def window_table(kept: Path = KEPT) -> list[str]:
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path in kept_runs(kept):
-        summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
+        summary, block, short = analysed(path)
         record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
         if not summary["inputs"]["flume"]["shape"].get("basin_returns", False):
             continue  # the page has the run without the return; the table compares like runs
-        block = summary["overtopping"]
-        short, _ = overtopping_of(path, summary, (2, 6))
         window = block.get("window") or {}
-        heights = [
-            w["offshore_height_m"] for w in block["waves"][1:20] if w.get("offshore_height_m")
-        ]
-        incident = window_incident(offshore_splits(path, summary))
+        heights = window_values(block["waves"], "offshore_height_m")
+        incident = window_values(block["waves"], "offshore_incident_height_m")
         spread = (
             f"{_g(window.get('wave_volume_mean_m2'))} +- {_g(window.get('wave_volume_std_m2'))}"
         )

@@ -233,10 +233,41 @@ def _geometry_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[
             )
         elif not profile.x_start < line < profile.x_end:
             problems.append(Problem("overtopping.x", line, inside))
+        problems += _incident_array_problems(case)
     waves = _wave_problems(case, profile)
     if waves:  # the paddle motion of such a wave means nothing: no size checks on it
         return problems + waves
     return problems + _size_problems(case, profile, H_ref)
+
+
+def _incident_array_problems(case: Case) -> list[Problem]:
+    """The incident/reflected split needs the offshore gauge and others at other x."""
+    names = case.overtopping.incident_gauges
+    if not names:
+        return []
+    x = {gauge.name: gauge.x for gauge in case.gauges}
+    key = "overtopping.incident_gauges"
+    unknown = [name for name in names if name not in x]
+    if unknown:
+        return [Problem(key, names, f"names of gauges of the case ({sorted(x)}); not {unknown}")]
+    if OFFSHORE_GAUGE not in x:
+        return [Problem(key, names, f"needs a gauge named {OFFSHORE_GAUGE!r}, where it splits")]
+    positions = {x[name] for name in names} | {x[OFFSHORE_GAUGE]}
+    if len(positions) < 2 or len(positions) < len(set(names) | {OFFSHORE_GAUGE}):
+        allowed = "gauges at distinct x, at least one besides the offshore gauge's"
+        return [Problem(key, names, allowed)]
+    return []
+
+
+def incident_array(case: Case) -> tuple[str, ...]:
+    """The gauges of the incident/reflected split, the offshore one first; () without one."""
+    names = case.overtopping.incident_gauges if case.overtopping else []
+    if not names:
+        return ()
+    return (OFFSHORE_GAUGE, *(name for name in names if name != OFFSHORE_GAUGE))
+
+
+OFFSHORE_GAUGE = "offshore"
 
 
 def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None:

@@ -307,6 +307,13 @@ class Overtopping(Section):
     )
     first_wave: Whole = Field(2, ge=1, le=1000, description="First wave of the averaging window.")
     last_wave: Whole = Field(6, ge=2, le=1000, description="Last wave of the averaging window.")
+    incident_gauges: list[str] = Field(
+        default_factory=list,
+        description="Gauges that, with the `offshore` gauge, form an array over which each "
+        "wave at the offshore gauge is split into incident and reflected waves (regular "
+        "waves; least squares at the wave's frequency): summary.json's per-wave "
+        "offshore_incident_height_m and offshore_reflection. Default: none, no split.",
+    )
 
     @model_validator(mode="after")
     def _window_order(self) -> Overtopping:

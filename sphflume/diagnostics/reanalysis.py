@@ -13,7 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphflume import __version__
-from sphflume.build import build_setup
+from sphflume.build import build_setup, incident_array
 from sphflume.case.io import CaseError, validate_case
 from sphflume.diagnostics.recorder import gauge_columns, overtopping_block
 from sphflume.output.series import CsvSeries
@@ -85,7 +85,7 @@ def overtopping_of(
         raise ReanalysisError(f"{line_path} holds no samples")
     gauges_path = folder / "gauges.csv"
     gauges = CsvSeries.load(gauges_path) if gauges_path.exists() else None
-    toe, offshore = gauge_columns(gauges)
+    toe, offshore = gauge_columns(gauges, incident_array(setup.case))
     return overtopping_block(setup, line, toe, offshore, waves), float(line[-1, 0])
 
 

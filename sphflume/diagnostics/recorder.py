@@ -8,7 +8,7 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import Setup, wave_numbers
+from sphflume.build import OFFSHORE_GAUGE, Setup, incident_array, wave_numbers
 from sphflume.case.schema import BeachStructureShape
 from sphflume.diagnostics.overtopping import (
     OvertoppingLine,
@@ -16,8 +16,10 @@ from sphflume.diagnostics.overtopping import (
     gauge_wave_heights,
     mean_overtopping,
     per_wave_volumes,
+    wave_starts,
 )
 from sphflume.diagnostics.probes import PressureProbes, WaveGauges
+from sphflume.diagnostics.reflection import ArrayGeometry, RegularSplit, split_regular
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
 
@@ -146,25 +148,28 @@ class Recorder:
         """The ``overtopping`` block of summary.json (None when the case has no line)."""
         if self.line_series is None or len(self.line_series) == 0:
             return None
-        toe, offshore = gauge_columns(self.gauge_series)
+        toe, offshore = gauge_columns(self.gauge_series, incident_array(self.setup.case))
         return overtopping_block(self.setup, self.line_series.to_array(), toe, offshore)
 
 
 def gauge_columns(
-    gauges: CsvSeries | None,
+    gauges: CsvSeries | None, array: tuple[str, ...] = ()
 ) -> tuple[np.ndarray | None, tuple[np.ndarray, np.ndarray] | None]:
     """The ``toe`` gauge's elevation and the ``offshore`` gauge's (t, elevation), where the
-    case has them."""
+    case has them; with ``array`` (:func:`~sphflume.build.incident_array`, the offshore gauge
+    first) the elevation is that of every gauge of the array, a row each."""
     if gauges is None:
         return None, None
     toe = gauges.column(TOE_GAUGE) if TOE_GAUGE in gauges.columns else None
     offshore = None
     if OFFSHORE_GAUGE in gauges.columns:
-        offshore = (gauges.column("t"), gauges.column(OFFSHORE_GAUGE))
+        names = array or (OFFSHORE_GAUGE,)
+        rows = np.array([gauges.column(name) for name in names if name in gauges.columns])
+        offshore = (gauges.column("t"), rows[0] if len(rows) == 1 else rows)
     return toe, offshore
 
 
-TOE_GAUGE, OFFSHORE_GAUGE = "toe", "offshore"
+TOE_GAUGE = "toe"
 
 
 def overtopping_block(
@@ -214,7 +219,7 @@ def overtopping_block(
         q_star=result.q_star,
         event_volumes_m2=result.event_volumes_m2,
         message=result.message,
-        waves=_per_wave(t, volume, result.wave_starts_s, offshore, wave_height, period),
+        waves=_per_wave(setup, t, volume, result.wave_starts_s, offshore, wave_height, period),
     )
     if result.q_star is not None:
         # the window holds waves first_wave .. last_wave - 1, whole
@@ -237,11 +242,16 @@ def overtopping_block(
     return block
 
 
-def _per_wave(t, volume, starts, offshore, wave_height, period) -> list[dict[str, Any]]:
+def _per_wave(setup, t, volume, starts, offshore, wave_height, period) -> list[dict[str, Any]]:
     """Each wave counted at the structure: its times, its overtopped volume, and the height of
-    the wave of the same number at the offshore gauge (incident and reflected waves together
-    where the paddle does not absorb)."""
-    heights = gauge_wave_heights(*offshore, wave_height, period) if offshore else []
+    the wave of the same number at the offshore gauge (max - min: incident and reflected waves
+    together); with an incident array, that wave's incident height and reflection there."""
+    heights, splits = [], []
+    if offshore:
+        t_gauge, eta = offshore
+        heights = gauge_wave_heights(t_gauge, eta if eta.ndim == 1 else eta[0], wave_height, period)
+        if eta.ndim == 2:
+            splits = _offshore_splits(setup, t_gauge, eta, wave_height, period)
     rows = []
     for n, (start, end, overtopped, complete) in enumerate(
         per_wave_volumes(t, volume, starts), start=1
@@ -256,7 +266,29 @@ def _per_wave(t, volume, starts, offshore, wave_height, period) -> list[dict[str
                 "offshore_height_m": heights[n - 1] if n <= len(heights) else None,
             }
         )
+        if splits:
+            split = splits[n - 1] if n <= len(splits) else None
+            rows[-1]["offshore_incident_height_m"] = split and split.incident_height
+            rows[-1]["offshore_reflection"] = split and split.reflection
     return rows
+
+
+def _offshore_splits(
+    setup: Setup, t: np.ndarray, eta: np.ndarray, wave_height: float, period: float
+) -> list[RegularSplit | None]:
+    """Wave n at the offshore gauge (its n-th start) split over the incident array."""
+    x = {gauge.name: gauge.x for gauge in setup.case.gauges}
+    names = incident_array(setup.case)
+    geometry = ArrayGeometry.along(
+        [x[name] for name in names],
+        x[OFFSHORE_GAUGE],
+        setup.profile.water_depth_at,
+        period,
+        setup.g,
+    )
+    starts = wave_starts(t, eta[0], wave_height, period)
+    found = {s.t_start: s for s in split_regular(t, eta, geometry, period, starts)}
+    return [found.get(start) for start in starts]
 
 
 def wave_parameters(setup: Setup) -> tuple[float | None, float | None]:

@@ -152,3 +152,74 @@ def test_the_study_reanalyses_summaries_of_an_older_wave_count_once(finished_run
         assert f"{finished_run.name} 0.5 -> 0.06386" in page
     finally:
         del sys.modules[spec.name]
+
+
+ARRAY = {"array_3": 3.0, "array_5": 5.0, "offshore": 7.0, "array_8_5": 8.5}
+
+
+def test_each_wave_is_split_into_incident_and_reflected_over_the_incident_array(tmp_path):
+    """An array named by overtopping.incident_gauges: each wave at the offshore gauge, an
+    incident wave 0.9 m high and a reflected one 0.3 m (on the 1:10 beach, phases and
+    shoaling as linear theory has them), comes back as such in summary.json."""
+    from sphflume.build import build_setup
+    from sphflume.diagnostics.reflection import ArrayGeometry
+
+    gauges_set = "gauges=[" + ", ".join(f'{{name="{n}", x={x}}}' for n, x in ARRAY.items())
+    gauges_set += ', {name="toe", x=24.6}]'
+    names = '["array_3", "array_5", "array_8_5"]'
+    overrides = [
+        "numerics.particle_spacing=0.1",
+        gauges_set,
+        f"overtopping.incident_gauges={names}",
+    ]
+    case = read_case(CONFIG1, overrides)
+    setup = build_setup(case, str(CONFIG1))
+    geometry = ArrayGeometry.along(list(ARRAY.values()), 7.0, setup.profile.water_depth_at, PERIOD)
+    folder = tmp_path / "split"
+    folder.mkdir()
+    t = np.round(np.arange(0.0, 40.0 + 1e-9, 0.02), 10)
+    omega = 2 * np.pi / PERIOD
+    rows = []
+    for j in range(len(ARRAY)):
+        theta, shoal = geometry.phase[j], geometry.shoaling[j]
+        rows.append(
+            shoal
+            * (0.45 * np.sin(omega * (t - ARRIVAL) - theta) + 0.15 * np.sin(omega * t + theta + 1))
+        )
+    toe = 0.5 * HEIGHT * np.sin(omega * (t - ARRIVAL)) * (t > ARRIVAL)
+    series = CsvSeries(folder / "gauges.csv", ["t", *ARRAY, "toe"], "elevation (m)")
+    series.extend(zip(t, *rows, toe, strict=True))
+    series.flush()
+    line = CsvSeries(folder / "overtopping.csv", ["t", "volume_m2", "discharge_m2_s"], "m2")
+    line.extend(zip(t, DISCHARGE * t, 0.0 * t, strict=True))
+    line.flush()
+    inputs = to_jsonable(case_to_dict(case))
+    summary = {"status": "completed", "inputs": inputs, "overtopping": {}}
+    (folder / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    reanalyse(folder)
+    waves = json.loads((folder / "summary.json").read_text(encoding="utf-8"))["overtopping"][
+        "waves"
+    ]
+    split = [w for w in waves if w.get("offshore_incident_height_m") is not None]
+    assert len(split) >= 5
+    for wave in split:
+        assert wave["offshore_incident_height_m"] == pytest.approx(0.9, rel=0.01)
+        assert wave["offshore_reflection"] == pytest.approx(1 / 3, rel=0.02)
+
+
+@pytest.mark.parametrize(
+    ("names", "said"),
+    [
+        ('["array_3", "nowhere"]', "not ['nowhere']"),
+        ('["offshore"]', "at least one besides"),
+    ],
+)
+def test_an_incident_array_of_unknown_or_too_few_gauges_is_refused(names, said) -> None:
+    from sphflume.build import build_setup
+    from sphflume.case.io import CaseError
+
+    gauges_set = 'gauges=[{name="offshore", x=7.0}, {name="array_3", x=3.0}]'
+    case = read_case(CONFIG1, [gauges_set, f"overtopping.incident_gauges={names}"])
+    with pytest.raises(CaseError) as error:
+        build_setup(case, str(CONFIG1))
+    assert "overtopping.incident_gauges" in str(error.value) and said in str(error.value)
