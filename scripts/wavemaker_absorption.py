@@ -35,6 +35,7 @@ from bench import machine  # noqa: E402
 from validation_runs import run_recorded, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
+from sphflume.diagnostics.reflection import ArrayGeometry, split_regular  # noqa: E402
 from sphflume.wavemaker import wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
@@ -48,11 +49,20 @@ FLUME_LENGTH = _SETUP.profile.x_end - _SETUP.profile.x_start
 GAUGE_X = next(g.x for g in _SETUP.case.gauges if g.name == "offshore")
 SURFACE_START = 0.3  # m from the paddle's rest position: its travel is under 0.1 m
 TRAIN = ("--set", "wavemaker.periods=5", "--set", "run.duration=18.6")
+# the continuous runs' gauge array for the incident/reflected split around the offshore gauge
+# (x = 1 m): spacings of 0.2-0.5 m, L/10 to L/4, the widest pair short of L/2
+ARRAY_X = (0.5, 0.75, 1.2, 1.4)
+ARRAY = ("offshore", *(f"array_{x:g}".replace(".", "_") for x in ARRAY_X))
+_GAUGES = ", ".join(
+    [f'{{name="offshore", x={GAUGE_X}}}']
+    + [f'{{name="{name}", x={x}}}' for name, x in zip(ARRAY[1:], ARRAY_X, strict=True)]
+)
+CONTINUOUS = ("--set", f"gauges=[{_GAUGES}]")
 RUNS = {
     "train_none": ('"none"', TRAIN),
     "train_active": ('"active"', TRAIN),
-    "continuous_none": ('"none"', ()),
-    "continuous_active": ('"active"', ()),
+    "continuous_none": ('"none"', CONTINUOUS),
+    "continuous_active": ('"active"', CONTINUOUS),
 }
 
 
@@ -219,12 +229,64 @@ def page() -> str:
     within = max(abs(e) for e in settled["continuous_active"]) <= 0.10
     lines += [
         "",
-        "Asked: the envelope within 10 % of the target for every period after the ramp; read "
-        "as the standing wave of a perfectly absorbing paddle: "
-        f"{verdict(within)} (with absorption the height settles near it; without, it grows).",
+        "Read as the standing wave of a perfectly absorbing paddle: "
+        f"{verdict(within)} within 10 % (with absorption the height settles near it; without, "
+        "it grows). A height at one point of a standing wave also moves with the reflected "
+        "wave's losses along the flume and back; the split below measures the incident wave "
+        "itself.",
         "",
+        *incident_lines(),
     ]
     return "\n".join(lines)
+
+
+SETTLED_FROM = 3  # periods before the ramped front has passed x = 1 m (c_g = 1.12 m/s)
+
+
+def incident_lines() -> list[str]:
+    """Section 2's split: the incident and reflected heights at x = 1 m per period from the
+    gauge array, and the criterion on the incident wave."""
+    geometry = ArrayGeometry.along(
+        [GAUGE_X, *ARRAY_X], GAUGE_X, _SETUP.profile.water_depth_at, T, G
+    )
+    lines = [
+        f"### The incident wave at x = {GAUGE_X:g} m",
+        "",
+        f"Each period split into incident and reflected waves over the gauges at x = "
+        f"{', '.join(f'{x:g}' for x in sorted([GAUGE_X, *ARRAY_X]))} m (least squares at the "
+        "wave's frequency, `sphflume.diagnostics.reflection`): the paddle makes the incident "
+        "wave, and what it does not absorb of the returning wave it sends back in it. Heights "
+        f"in m, periods 1-20; from period {SETTLED_FROM + 1} on the ramped front has passed.",
+        "",
+        f"| run | wave | periods 1-20 (m) | periods {SETTLED_FROM + 1}-20 against H = {H:g} m |",
+        "|---|---|---|---|",
+    ]
+    incident = {}
+    for name in ("continuous_none", "continuous_active"):
+        data = np.genfromtxt(OUT / name / "gauges.csv", names=True, delimiter=",")
+        eta = np.array([data[gauge] for gauge in ARRAY])
+        starts = [k * T for k in range(20)]
+        splits = split_regular(data["t"], eta, geometry, T, starts)
+        for label, heights in (
+            ("incident", [s.incident_height for s in splits]),
+            ("reflected", [s.reflected_height for s in splits]),
+        ):
+            settled = [h / H - 1.0 for h in heights[SETTLED_FROM:20]]
+            shown = " ".join(f"{h:.3f}" for h in heights[:20])
+            lines.append(
+                f"| {name} | {label} | {shown} | {min(settled):+.0%} to {max(settled):+.0%} |"
+            )
+            if label == "incident":
+                incident[name] = settled
+    within = max(abs(e) for e in incident["continuous_active"]) <= 0.10
+    lines += [
+        "",
+        f"Asked: the incident wave within 10 % of the target height for periods "
+        f"{SETTLED_FROM + 1}-20: {verdict(within)} with absorption; without, it grows (the "
+        "paddle re-reflects every returning wave into it).",
+        "",
+    ]
+    return lines
 
 
 def gauge_std(folder: Path) -> float:

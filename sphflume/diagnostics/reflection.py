@@ -32,6 +32,7 @@ import numpy as np
 from sphflume.wavemaker import G, wavenumber
 
 PHASE_SAMPLES = 200  # points of the trapezoidal integral of k between x_ref and each gauge
+MIN_SAMPLES = 8  # a window's samples per gauge, at least: the fit has four unknowns and a mean
 
 
 @dataclass(frozen=True)
@@ -90,7 +91,7 @@ def split_regular(
     ``eta`` is (gauges, samples). The model at gauge j is
     K_j [a cos(w t - th_j) + b sin(w t - th_j) + c cos(w t + th_j) + d sin(w t + th_j)] + m_j
     (m_j: the gauge's mean over the window). A window in which any gauge is dry (NaN) or that
-    holds fewer than 8 samples is left out.
+    holds fewer than MIN_SAMPLES samples is left out.
     """
     omega = 2.0 * math.pi / period
     gauges = eta.shape[0]
@@ -98,7 +99,7 @@ def split_regular(
     for start in starts:
         inside = (t >= start) & (t < start + period)
         window = eta[:, inside]
-        if window.shape[1] < 8 or not np.all(np.isfinite(window)):
+        if window.shape[1] < MIN_SAMPLES or not np.all(np.isfinite(window)):
             continue
         phase_t = omega * t[inside]
         rows, values = [], []
