@@ -45,6 +45,9 @@ class RegularSplit:
 
     @property
     def reflection(self) -> float:
+        """Reflected over incident height (NaN for no incident wave)."""
+        if self.incident_height == 0.0:
+            return math.nan
         return self.reflected_height / self.incident_height
 
 
