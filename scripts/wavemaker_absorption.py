@@ -198,13 +198,13 @@ def page() -> str:
         "not establish). The kinetic measure is kept as it was first reported; the surface "
         "measure is the one that counts waves only.",
         "",
-        "Tried and dropped (not in the code): the reading taken 2h + dx in front of the face "
-        "meets an incoming wave k s = 0.32 rad early, which linear theory says leaves a "
-        "reflection of tan(k s / 2) = 0.16 in amplitude; a first-order low pass on the excess "
-        "with that lag at the wave's frequency (gain restored there, less at higher "
-        "frequencies, so the loop keeps its margin, unlike a pure delay) gave 0.158 J/m from "
-        "the surface (no change) and 0.692 from the kinetic energy (9.5 %), and made the "
-        "continuous run's heights -2 % to +15 % of the standing wave: not kept.",
+        "The gauge 2h + dx in front of the face meets an incoming wave k s = 0.32 rad early, "
+        "which linear theory says leaves a reflection of tan(k s / 2) = 0.16 in amplitude; the "
+        "absorber's lag filter (a first-order low pass on the excess with that lag at the "
+        "wave's frequency) takes it out. Without the filter (runs at 5393087 and, for the "
+        "continuous run, fe4fb76, before the filter; their folders are not kept) the surface measure "
+        "was the same (0.157 J/m, 2.5 %) and the incident wave of section 2 ranged -8 % to "
+        "+11 % of H; with it, as below.",
         "",
         "## 2. Continuous generation: wave height per period at x = 1.0 m",
         "",

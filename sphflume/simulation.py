@@ -409,6 +409,7 @@ def paddle_motion(setup: Setup) -> Any:
     omega = 2.0 * math.pi / waves.period
     kernel = make_kernel(setup.case.numerics.kernel, setup.h)
     support = support_radius(kernel)
+    gauge_offset = support + setup.dx  # the kernel then lies in the fluid alone
     gauge = WaveGauges(
         ["paddle"],
         [setup.profile.x_start],
@@ -423,13 +424,20 @@ def paddle_motion(setup: Setup) -> Any:
         target=setup.motion,
         gain=omega * waves.stroke / waves.height,  # omega / (H/S)
         celerity=waves.wavelength / waves.period,
-        # the kernel then lies in the fluid alone, past the face's gap of dx/2
-        gauge_offset=support + setup.dx,
+        gauge_offset=gauge_offset,
         face_x=setup.profile.x_start,
         measure=gauge.at,
         drift_time=ABSORPTION_DRIFT_PERIODS * wavemaker.period,
         offset_limit=absorption_room(setup.case) * setup.motion.excursion,
+        lag_time=gauge_lag_time(gauge_offset, waves.wavelength, omega),
     )
+
+
+def gauge_lag_time(gauge_offset: float, wavelength: float, omega: float) -> float:
+    """The lag filter's time constant that delays the absorber's reading by the phase an
+    incoming wave gains on its way from the gauge to the face, k s (capped at 45 degrees)."""
+    phase = min(2.0 * math.pi * gauge_offset / wavelength, math.pi / 4)
+    return math.tan(phase) / omega
 
 
 ABSORPTION_DRIFT_PERIODS = 4  # the drift correction's time scale, in wave periods

@@ -791,10 +791,12 @@ class AbsorbingPiston:
 
     The gauge stands ``gauge_offset`` (2h + dx) in front of the moving face, where its kernel
     sees fluid only; the target there is the target velocity's wave ``s/c`` after it left the
-    face. Taking the gauge as at the face delays the incoming wave by ``s/c`` (0.06 s, 5 % of
-    the period, in the absorption test), and the reading is the state at the start of each
-    step (one time step of lag). The excess :math:`\eta_m - \eta_t` is taken less its
-    exponential mean over five periods, so that a gauge's constant bias (a constant offset of
+    face. An incoming wave reaches the gauge a phase ``k s`` before the face, which would leave
+    a reflection of ``tan(k s / 2)`` (linear theory; 0.16 in the absorption test): with
+    ``lag_time`` the excess passes a first-order low pass that delays it by that phase at the
+    wave's frequency, its gain restored there (:meth:`_lagged`). The reading is the state at
+    the start of each step (one time step of lag). The excess :math:`\eta_m - \eta_t` is
+    taken less its exponential mean over five periods, so that a gauge's constant bias (a constant offset of
     the SPH free surface) does not make the paddle creep, and a drift term
     :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to zero.
 
@@ -818,6 +820,8 @@ class AbsorbingPiston:
     offset_limit : float
         The largest offset from the target motion [m], as a laboratory paddle's stroke is
         limited: the bed behind the paddle reaches only so far. Beyond it the offset is held.
+    lag_time : float
+        Time constant of the lag filter [s] (0: none), :func:`sphflume.simulation.gauge_lag_time`.
     """
 
     target: PistonMotion | SecondOrderPistonMotion
@@ -828,10 +832,12 @@ class AbsorbingPiston:
     measure: object
     drift_time: float
     offset_limit: float = math.inf
+    lag_time: float = 0.0
     offset: float = 0.0  # X_c, the paddle's offset from the target motion, at t0
     offset_rate: float = 0.0  # u_c, constant over the step from t0
     t0: float = 0.0
     mean: float = 0.0  # exponential mean of the excess eta_m - eta_t
+    lagged: float = 0.0  # the excess less its mean, through the lag filter
 
     MEAN_PERIODS = 5.0
 
@@ -860,14 +866,26 @@ class AbsorbingPiston:
         self.mean += (excess - self.mean) * min(1.0, dt / (self.MEAN_PERIODS * self.target.period))
         limit = self.offset_limit
         self.offset = min(max(self.offset + self.offset_rate * (t - self.t0), -limit), limit)
-        self.offset_rate = -self.gain * (excess - self.mean) - self.offset / self.drift_time
+        self.offset_rate = -self.gain * self._lagged(excess - self.mean, dt)
+        self.offset_rate -= self.offset / self.drift_time
         if abs(self.offset + self.offset_rate * dt) > limit:  # the stroke's end: held there
             self.offset_rate = (math.copysign(limit, self.offset_rate) - self.offset) / dt
         self.t0 = t
 
+    def _lagged(self, excess: float, dt: float) -> float:
+        """The excess through a first-order low pass of time constant ``lag_time``, scaled to
+        keep its amplitude at the generated frequency: a lag of ``atan(omega lag_time)`` there,
+        and less gain at the higher frequencies where the loop has the least margin."""
+        if self.lag_time <= 0.0:
+            return excess
+        self.lagged += (excess - self.lagged) * min(1.0, dt / self.lag_time)
+        omega = 2.0 * math.pi / self.target.period
+        return self.lagged * math.hypot(1.0, omega * self.lag_time)
+
     def state(self) -> np.ndarray:
         """What a checkpoint keeps."""
-        return np.array([self.offset, self.offset_rate, self.t0, self.mean])
+        return np.array([self.offset, self.offset_rate, self.t0, self.mean, self.lagged])
 
     def restore(self, state: np.ndarray) -> None:
         self.offset, self.offset_rate, self.t0, self.mean = (float(v) for v in state[:4])
+        self.lagged = float(state[4]) if len(state) > 4 else 0.0

@@ -549,3 +549,31 @@ def test_the_absorbers_offset_is_held_at_the_end_of_its_stroke() -> None:
         absorber.before_step(None, k * dt, dt)
         assert abs(absorber.offset + absorber.offset_rate * dt) <= 0.05 + 1e-12
     assert absorber.offset == pytest.approx(-0.05)
+
+
+def test_the_lag_filter_delays_the_excess_by_k_s_at_the_wave_frequency_keeping_its_size() -> None:
+    """The gauge stands s in front of the face: an incoming wave reaches it k s earlier. The
+    absorber's low pass with tan(k s)/omega as time constant delays a sinusoidal excess by
+    that phase and, with its gain restored, keeps its amplitude."""
+    from sphflume.simulation import gauge_lag_time
+
+    period, wavelength, s = 1.2, 1.94, 0.1
+    omega = 2 * math.pi / period
+    absorber = _absorber(lambda particles, x0: 0.0)
+    absorber.lag_time = gauge_lag_time(s, wavelength, omega)
+    phase = 2 * math.pi * s / wavelength
+    assert math.atan(omega * absorber.lag_time) == pytest.approx(phase)
+    dt = 1e-4
+    times = np.arange(0.0, 20 * period, dt)
+    out = np.array([absorber._lagged(math.sin(omega * t), dt) for t in times])
+    last = times > 18 * period  # past the filter's start
+    expected = np.sin(omega * times[last] - phase)
+    assert np.max(np.abs(out[last] - expected)) < 2e-3
+    assert gauge_lag_time(1.0, wavelength, omega) == pytest.approx(1.0 / omega)  # capped
+
+
+def test_an_absorber_without_lag_time_reads_the_excess_as_it_is_and_old_states_restore() -> None:
+    absorber = _absorber(lambda particles, x0: 0.0)
+    assert absorber._lagged(0.37, 0.01) == 0.37
+    absorber.restore(np.array([0.1, 0.2, 0.3, 0.4]))  # a checkpoint from before the filter
+    assert (absorber.offset, absorber.lagged) == (0.1, 0.0)
