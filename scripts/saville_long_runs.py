@@ -9,9 +9,10 @@ lists, per run, each wave's overtopped volume and the wave height at the offshor
 (x = 7 m; max - min of the wave, incident and reflected together) and, where the run recorded
 the offshore array (gauges at x = 3, 5, 7 and 8.5 m), the wave's incident height there and
 the reflection coefficient (``overtopping.incident_gauges``: least squares at the wave's
-frequency over the array, sphflume.diagnostics.reflection), the mean and standard deviation of the volumes of waves 2-20, Q* over waves
-2-6 against waves 2-20, what the draining basin removed and returned, and the fall of the
-still-water level that what was not returned implies.
+frequency over the array, sphflume.diagnostics.reflection), the mean and standard
+deviation of the volumes of waves 2-20, Q* over waves 2-6 against waves 2-20, what the
+draining basin removed and returned, and the fall of the still-water level that what was not
+returned implies.
 
     python scripts/saville_long_runs.py --runs 1:0.1 [--threads 1] [--jobs 2]
     python scripts/saville_long_runs.py --collect      # the pages from the kept results

@@ -796,8 +796,8 @@ class AbsorbingPiston:
     ``lag_time`` the excess passes a first-order low pass that delays it by that phase at the
     wave's frequency, its gain restored there (:meth:`_lagged`). The reading is the state at
     the start of each step (one time step of lag). The excess :math:`\eta_m - \eta_t` is
-    taken less its exponential mean over five periods, so that a gauge's constant bias (a constant offset of
-    the SPH free surface) does not make the paddle creep, and a drift term
+    taken less its exponential mean over five periods, so that a gauge's constant bias (a
+    constant offset of the SPH free surface) does not make the paddle creep, and a drift term
     :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to zero.
 
     Parameters
