@@ -35,7 +35,7 @@ from bench import machine  # noqa: E402
 from validation_runs import run_recorded, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
-from sphflume.diagnostics.reflection import ArrayGeometry, split_regular  # noqa: E402
+from sphflume.diagnostics.reflection import ArrayGeometry, RegularSplit, split_regular  # noqa: E402
 from sphflume.wavemaker import wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
@@ -243,12 +243,20 @@ def page() -> str:
 SETTLED_FROM = 3  # periods before the ramped front has passed x = 1 m (c_g = 1.12 m/s)
 
 
-def incident_lines() -> list[str]:
-    """Section 2's split: the incident and reflected heights at x = 1 m per period from the
-    gauge array, and the criterion on the incident wave."""
+def period_splits(folder: Path, periods: int = 20) -> list[RegularSplit]:
+    """Periods 1 to ``periods`` of a continuous run split into incident and reflected waves at
+    the offshore gauge, over the gauge array."""
     geometry = ArrayGeometry.along(
         [GAUGE_X, *ARRAY_X], GAUGE_X, _SETUP.profile.water_depth_at, T, G
     )
+    data = np.genfromtxt(folder / "gauges.csv", names=True, delimiter=",")
+    eta = np.array([data[gauge] for gauge in ARRAY])
+    return split_regular(data["t"], eta, geometry, T, [k * T for k in range(periods)])
+
+
+def incident_lines() -> list[str]:
+    """Section 2's split: the incident and reflected heights at x = 1 m per period from the
+    gauge array, and the criterion on the incident wave."""
     lines = [
         f"### The incident wave at x = {GAUGE_X:g} m",
         "",
@@ -263,10 +271,7 @@ def incident_lines() -> list[str]:
     ]
     incident = {}
     for name in ("continuous_none", "continuous_active"):
-        data = np.genfromtxt(OUT / name / "gauges.csv", names=True, delimiter=",")
-        eta = np.array([data[gauge] for gauge in ARRAY])
-        starts = [k * T for k in range(20)]
-        splits = split_regular(data["t"], eta, geometry, T, starts)
+        splits = period_splits(OUT / name)
         for label, heights in (
             ("incident", [s.incident_height for s in splits]),
             ("reflected", [s.reflected_height for s in splits]),
