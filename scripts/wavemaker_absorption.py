@@ -35,7 +35,12 @@ from bench import machine  # noqa: E402
 from validation_runs import run_recorded, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
-from sphflume.diagnostics.reflection import ArrayGeometry, RegularSplit, split_regular  # noqa: E402
+from sphflume.diagnostics.reflection import (  # noqa: E402
+    ArrayGeometry,
+    RegularSplit,
+    harmonics_for,
+    split_regular,
+)
 from sphflume.wavemaker import wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
@@ -251,7 +256,8 @@ def period_splits(folder: Path, periods: int = 20) -> list[RegularSplit]:
     )
     data = np.genfromtxt(folder / "gauges.csv", names=True, delimiter=",")
     eta = np.array([data[gauge] for gauge in ARRAY])
-    return split_regular(data["t"], eta, geometry, T, [k * T for k in range(periods)])
+    starts = [k * T for k in range(periods)]
+    return split_regular(data["t"], eta, geometry, T, starts, harmonics_for(H, T, DEPTH, G))
 
 
 def incident_lines() -> list[str]:

@@ -19,7 +19,12 @@ from sphflume.diagnostics.overtopping import (
     wave_starts,
 )
 from sphflume.diagnostics.probes import PressureProbes, WaveGauges
-from sphflume.diagnostics.reflection import ArrayGeometry, RegularSplit, split_regular
+from sphflume.diagnostics.reflection import (
+    ArrayGeometry,
+    RegularSplit,
+    harmonics_for,
+    split_regular,
+)
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
 
@@ -287,7 +292,10 @@ def _offshore_splits(
         setup.g,
     )
     starts = wave_starts(t, eta[0], wave_height, period)
-    found = {s.t_start: s for s in split_regular(t, eta, geometry, period, starts)}
+    depth = setup.profile.water_depth_at(x[OFFSHORE_GAUGE])
+    harmonics = harmonics_for(wave_height, period, depth, setup.g)
+    splits = split_regular(t, eta, geometry, period, starts, harmonics)
+    found = {s.t_start: s for s in splits}
     return [found.get(start) for start in starts]
 
 

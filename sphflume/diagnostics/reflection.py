@@ -10,8 +10,9 @@ Goda & Suzuki (two gauges) and Mansard & Funke (three or more, least squares), h
 frequency of a regular wave, over a slowly varying depth (the phase and shoaling by WKB).
 
 Over a whole period the higher harmonics of a nonlinear wave are orthogonal to the first, so
-they do not bias the fit; the incident height returned is twice the incident first-harmonic
-amplitude, which is the crest-to-trough height of a second-order Stokes wave.
+they do not bias its fit; they are fitted as well, each bound to its wave (n times its phase),
+and the heights returned are crest to trough of the incident and of the reflected wave so
+rebuilt: a steep wave's first harmonic alone is lower than its height.
 
 References
 ----------
@@ -29,10 +30,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sphflume.case.limits import STOKES_URSELL_LIMIT
 from sphflume.wavemaker import G, wavenumber
 
 PHASE_SAMPLES = 200  # points of the trapezoidal integral of k between x_ref and each gauge
-MIN_SAMPLES = 8  # a window's samples per gauge, at least: the fit has four unknowns and a mean
+MIN_SAMPLES = 8  # a window's samples per gauge and harmonic, at least (four unknowns each)
+# harmonics fitted for the height of a wave beyond second-order Stokes theory: in Saville's 1 m
+# wave over 2.5 m (Ursell number 30) the second adds 6 % to the first harmonic's height, the
+# third 3 %, the fourth 1.5 %
+HARMONICS = 3
+
+
+def harmonics_for(height: float, period: float, depth: float, g: float = G) -> int:
+    """Harmonics that the split fits for a wave of this height: 1 where second-order Stokes
+    theory holds (Ursell number H L^2 / d^3 below STOKES_URSELL_LIMIT), whose crest-to-trough
+    height is exactly twice the first harmonic's amplitude, so that higher harmonics would only
+    add the gauges' noise to it; beyond, HARMONICS."""
+    wavelength = 2.0 * math.pi / wavenumber(period, depth, g)
+    ursell = height * wavelength**2 / depth**3
+    return 1 if ursell < STOKES_URSELL_LIMIT else HARMONICS
 
 
 @dataclass(frozen=True)
@@ -88,39 +104,63 @@ def split_regular(
     geometry: ArrayGeometry,
     period: float,
     starts: Sequence[float],
+    harmonics: int = 1,
 ) -> list[RegularSplit]:
     """The incident and reflected heights at x_ref in each window [start, start + T).
 
-    ``eta`` is (gauges, samples). The model at gauge j is
-    K_j [a cos(w t - th_j) + b sin(w t - th_j) + c cos(w t + th_j) + d sin(w t + th_j)] + m_j
-    (m_j: the gauge's mean over the window). A window in which any gauge is dry (NaN) or that
-    holds fewer than MIN_SAMPLES samples is left out.
+    ``eta`` is (gauges, samples). The model at gauge j is, for n = 1 .. ``harmonics``,
+    K_j sum_n [a_n cos n(w t - th_j) + b_n sin n(w t - th_j) + c_n cos n(w t + th_j)
+    + d_n sin n(w t + th_j)] + m_j (m_j: the gauge's mean over the window): the higher
+    harmonics bound to their wave, travelling with its phase, as a steady nonlinear wave's
+    are. The heights are crest to trough of each wave so rebuilt (with one harmonic, twice
+    its amplitude). A window in which any gauge is dry (NaN) or that holds fewer than
+    MIN_SAMPLES samples per unknown pair is left out.
     """
     omega = 2.0 * math.pi / period
     gauges = eta.shape[0]
+    orders = np.arange(1, harmonics + 1)
     splits = []
     for start in starts:
         inside = (t >= start) & (t < start + period)
         window = eta[:, inside]
-        if window.shape[1] < MIN_SAMPLES or not np.all(np.isfinite(window)):
+        if window.shape[1] < MIN_SAMPLES * harmonics or not np.all(np.isfinite(window)):
             continue
         phase_t = omega * t[inside]
         rows, values = [], []
         for j in range(gauges):
-            shoal, theta = geometry.shoaling[j], geometry.phase[j]
             means = np.zeros((phase_t.size, gauges))
             means[:, j] = 1.0
-            waves = shoal * np.column_stack(
-                [
-                    np.cos(phase_t - theta),
-                    np.sin(phase_t - theta),
-                    np.cos(phase_t + theta),
-                    np.sin(phase_t + theta),
-                ]
-            )
+            waves = geometry.shoaling[j] * _waves(phase_t, geometry.phase[j], orders)
             rows.append(np.hstack([waves, means]))
             values.append(window[j])
         solution, *_ = np.linalg.lstsq(np.vstack(rows), np.concatenate(values), rcond=None)
-        a, b, c, d = solution[:4]
-        splits.append(RegularSplit(float(start), 2.0 * math.hypot(a, b), 2.0 * math.hypot(c, d)))
+        incident, reflected = _rebuilt_heights(solution[: 4 * harmonics], orders)
+        splits.append(RegularSplit(float(start), incident, reflected))
     return splits
+
+
+def _waves(phase_t: np.ndarray, theta: float, orders: np.ndarray) -> np.ndarray:
+    """Columns cos n(wt - th), sin n(wt - th), cos n(wt + th), sin n(wt + th) for each n."""
+    columns = []
+    for n in orders:
+        columns += [
+            np.cos(n * (phase_t - theta)),
+            np.sin(n * (phase_t - theta)),
+            np.cos(n * (phase_t + theta)),
+            np.sin(n * (phase_t + theta)),
+        ]
+    return np.column_stack(columns)
+
+
+def _rebuilt_heights(coefficients: np.ndarray, orders: np.ndarray) -> tuple[float, float]:
+    """Crest-to-trough heights of the incident and of the reflected wave, from their
+    harmonics' coefficients, at x_ref."""
+    pairs = coefficients.reshape(len(orders), 4)
+    if len(orders) == 1:
+        a, b, c, d = pairs[0]
+        return 2.0 * math.hypot(a, b), 2.0 * math.hypot(c, d)
+    phase = np.linspace(0.0, 2.0 * math.pi, 721)
+    n = orders[:, None] * phase[None, :]
+    incident = pairs[:, 0] @ np.cos(n) + pairs[:, 1] @ np.sin(n)
+    reflected = pairs[:, 2] @ np.cos(n) + pairs[:, 3] @ np.sin(n)
+    return float(np.ptp(incident)), float(np.ptp(reflected))

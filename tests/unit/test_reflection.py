@@ -82,3 +82,38 @@ def test_a_window_with_a_dry_gauge_or_past_the_series_is_left_out() -> None:
     eta[1, (t > 2 * T) & (t < 2.2 * T)] = np.nan
     starts = [T, 2 * T, 10 * T]
     assert [s.t_start for s in split_regular(t, eta, geometry, T, starts)] == [T]
+
+
+def test_bound_harmonics_travel_with_their_wave_and_the_height_is_crest_to_trough() -> None:
+    """A steep incident wave (first harmonic 0.45 m, a bound second 0.08 m and third 0.02 m)
+    and a reflected one (0.15 m, with 0.01 m at 2 w): rebuilt, their crest-to-trough heights
+    come back; the first harmonic alone gives 0.9 m for the incident wave."""
+    x = [3.0, 5.0, 7.0, 8.5]
+    geometry = ArrayGeometry.along(x, 7.0, lambda s: 3.0 - 0.1 * max(s - 2.1, 0.0), T)
+    omega = 2 * math.pi / T
+    t = np.arange(0.0, 4 * T, 0.02)
+    phase = np.linspace(0, 2 * math.pi, 100001)
+    crest_trough_in = np.ptp(
+        0.45 * np.cos(phase) + 0.08 * np.cos(2 * phase) + 0.02 * np.cos(3 * phase)
+    )
+    crest_trough_re = np.ptp(0.15 * np.cos(phase) + 0.01 * np.cos(2 * phase))
+    rows = []
+    for j in range(len(x)):
+        theta, shoal = geometry.phase[j], geometry.shoaling[j]
+        up, back = omega * t - theta, omega * t + theta + 0.7
+        eta = 0.45 * np.cos(up) + 0.08 * np.cos(2 * up) + 0.02 * np.cos(3 * up)
+        eta += 0.15 * np.cos(back) + 0.01 * np.cos(2 * back)
+        rows.append(shoal * eta)
+    eta = np.array(rows)
+    (first,) = split_regular(t, eta, geometry, T, [T])
+    assert first.incident_height == pytest.approx(0.9, rel=1e-3)  # sampled, not quite orthogonal
+    (split,) = split_regular(t, eta, geometry, T, [T], harmonics=3)
+    assert split.incident_height == pytest.approx(crest_trough_in, rel=1e-4)
+    assert split.reflected_height == pytest.approx(crest_trough_re, rel=1e-4)
+
+
+def test_higher_harmonics_are_fitted_only_beyond_second_order_stokes() -> None:
+    from sphflume.diagnostics.reflection import HARMONICS, harmonics_for
+
+    assert harmonics_for(0.04, 1.2, 0.4) == 1  # the absorption flume: Ursell number 2.4
+    assert harmonics_for(1.0, 4.73, 2.51) == HARMONICS  # Saville at x = 7 m: 30
