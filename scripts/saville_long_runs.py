@@ -37,6 +37,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import numpy as np  # noqa: E402
 from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
+from sphflume.build import absorption_room, build_setup  # noqa: E402
+from sphflume.case.io import validate_case  # noqa: E402
 from sphflume.checkpoint import CHECKPOINT  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
@@ -181,26 +183,35 @@ def run_lines(path: Path) -> list[str]:
         f"{_spread(window_values(waves, 'offshore_reflection'))}"
         if incident
         else "- no offshore array: no incident/reflected split",
-        _paddle_line(path),
+        _paddle_line(path, summary),
         f"- draining basin: {balance.get('drained_particles', 0)} particles, "
         f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed, "
         f"{balance.get('returned_volume_m2', 0.0):.3f} m^2/m returned; the still-water level "
-        f"fell by {balance.get('still_water_level_fall_m', 0.0):.3f} m by the end",
+        f"fell by {_fall(balance):.3f} m by the end",
         "",
     ]
     return lines
 
 
-def _paddle_line(path: Path) -> str:
-    """Where the absorbing paddle ended: its offset from the target motion."""
+def _paddle_line(path: Path, summary: dict) -> str:
+    """Where the absorbing paddle ended: its offset from the target motion, and its limit."""
     offset = json.loads((path / "paddle.json").read_text(encoding="utf-8"))["offset_m"]
     if offset is None:
         return "- paddle: no absorber state in the checkpoint"
+    source = str(path / "summary.json")
+    setup = build_setup(validate_case(summary["inputs"], source), source)
+    limit = absorption_room(setup.case) * setup.motion.excursion
     return (
         f"- absorbing paddle: offset from its target motion {offset:+.3f} m at the end "
         "(the drift correction pulls it back over 4 periods; since 3910602 it is held within "
-        "one target excursion, 0.62 m here)"
+        f"one target excursion, {limit:.3f} m here)"
     )
+
+
+def _fall(balance: dict) -> float:
+    """The still-water level's fall; a returned basin's round-off (under 0.5 mm) shown as 0."""
+    fall = balance.get("still_water_level_fall_m", 0.0)
+    return fall if abs(fall) >= 5e-4 else 0.0
 
 
 def _height(value: float | None) -> str:
@@ -268,7 +279,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
             f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
             f"{spread} | {within_target(heights)} | "
             f"{within_target(incident) if incident else '-'} | "
-            f"{summary['balance'].get('still_water_level_fall_m', 0.0):.3f} | "
+            f"{_fall(summary['balance']):.3f} | "
             f"{summary['status']} |"
         )
     return lines
