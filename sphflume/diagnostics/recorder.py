@@ -168,9 +168,11 @@ def gauge_columns(
     toe = gauges.column(TOE_GAUGE) if TOE_GAUGE in gauges.columns else None
     offshore = None
     if OFFSHORE_GAUGE in gauges.columns:
-        names = array or (OFFSHORE_GAUGE,)
-        rows = np.array([gauges.column(name) for name in names if name in gauges.columns])
-        offshore = (gauges.column("t"), rows[0] if len(rows) == 1 else rows)
+        t = gauges.column("t")
+        if len(array) > 1 and all(name in gauges.columns for name in array):
+            offshore = (t, np.array([gauges.column(name) for name in array]))
+        else:  # no array, or a series written before the case named it: no split
+            offshore = (t, gauges.column(OFFSHORE_GAUGE))
     return toe, offshore
 
 
