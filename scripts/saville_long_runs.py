@@ -27,6 +27,7 @@ written; the run folders stay in runs/saville_long.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import sys
 from pathlib import Path
@@ -35,7 +36,13 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 import numpy as np  # noqa: E402
-from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
+from validation_runs import (  # noqa: E402
+    array_gauge_name,
+    gauges_override,
+    page_header,
+    run_recorded,
+    run_then_write,
+)
 
 from sphflume.build import absorption_room, build_setup  # noqa: E402
 from sphflume.case.io import validate_case  # noqa: E402
@@ -58,7 +65,7 @@ TARGET_HEIGHT = 1.0
 # gauges beside the offshore one (x = 7 m) for the incident/reflected split: spacings of 1.5-5.5
 # m, L/15 to L/4 of the 22 m wave there, away from the split's singular spacings (L/2)
 ARRAY_X = (3.0, 5.0, 8.5)
-OFFSHORE_ARRAY = ("array_3", "array_5", "offshore", "array_8_5")
+ARRAY_NAMES = tuple(array_gauge_name(x) for x in ARRAY_X)
 
 
 def folder(config: int, dx: float) -> Path:
@@ -91,9 +98,9 @@ def gauges_setting(case: Path) -> str:
     """``gauges=[...]``: the case's own gauges and the offshore array."""
     import tomllib
 
-    gauges = tomllib.loads(case.read_text(encoding="utf-8"))["gauges"]
-    gauges += [{"name": f"array_{x:g}".replace(".", "_"), "x": x} for x in ARRAY_X]
-    return "gauges=[" + ", ".join(f'{{name="{g["name"]}", x={g["x"]}}}' for g in gauges) + "]"
+    own = tomllib.loads(case.read_text(encoding="utf-8"))["gauges"]
+    gauges = [(g["name"], g["x"]) for g in own]
+    return gauges_override(gauges + list(zip(ARRAY_NAMES, ARRAY_X, strict=True)))
 
 
 def keep(out: Path) -> None:
@@ -115,20 +122,23 @@ def keep(out: Path) -> None:
 
 def with_array(summary: dict, path: Path) -> dict:
     """The summary with ``overtopping.incident_gauges`` in its inputs where the run recorded
-    the offshore array but was started without the key (the runs of this page's first
-    campaign), so that the analysis splits each wave."""
+    the offshore array, so that the analysis splits each wave. The runs are started without
+    the key (SETTINGS): it did not exist when the first of them began, and a run resumed with
+    a changed overtopping table would be refused."""
     data = np.genfromtxt(path / "gauges.csv", names=True, delimiter=",", max_rows=1)
     overtopping = summary["inputs"].get("overtopping") or {}
-    if overtopping.get("incident_gauges") or not set(OFFSHORE_ARRAY) <= set(data.dtype.names):
+    if overtopping.get("incident_gauges") or not set(ARRAY_NAMES) <= set(data.dtype.names):
         return summary
     inputs = {**summary["inputs"], "overtopping": {**overtopping}}
-    inputs["overtopping"]["incident_gauges"] = [n for n in OFFSHORE_ARRAY if n != "offshore"]
+    inputs["overtopping"]["incident_gauges"] = list(ARRAY_NAMES)
     return {**summary, "inputs": inputs}
 
 
+@functools.cache
 def analysed(path: Path) -> tuple[dict, dict, dict]:
     """(summary, overtopping over waves 2-20, over waves 2-6) of a kept run, recomputed from
-    its series by this version's analysis."""
+    its series by this version's analysis (once per run: the table and the run's section
+    both use it)."""
     summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
     patched = with_array(summary, path)
     window = summary["overtopping"]["window"]

@@ -38,6 +38,16 @@ def run_then_write(
     print(f"wrote {page_path.relative_to(root)}")
 
 
+def array_gauge_name(x: float) -> str:
+    """The name of an array gauge at x (the schema allows letters, digits, _ and -)."""
+    return f"array_{x:g}".replace(".", "_")
+
+
+def gauges_override(gauges: list[tuple[str, float]]) -> str:
+    """``gauges=[...]`` for ``--set``: the named gauges at their x."""
+    return "gauges=[" + ", ".join(f'{{name="{name}", x={x}}}' for name, x in gauges) + "]"
+
+
 def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) -> list[str]:
     """A page's title and its first paragraph: the command, the commit and CPU that wrote it,
     and the script's description (its docstring's second paragraph)."""

@@ -32,7 +32,12 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
-from validation_runs import run_recorded, run_then_write  # noqa: E402
+from validation_runs import (  # noqa: E402
+    array_gauge_name,
+    gauges_override,
+    run_recorded,
+    run_then_write,
+)
 
 import sphflume  # noqa: E402
 from sphflume.diagnostics.reflection import (  # noqa: E402
@@ -57,12 +62,8 @@ TRAIN = ("--set", "wavemaker.periods=5", "--set", "run.duration=18.6")
 # the continuous runs' gauge array for the incident/reflected split around the offshore gauge
 # (x = 1 m): spacings of 0.2-0.5 m, L/10 to L/4, the widest pair short of L/2
 ARRAY_X = (0.5, 0.75, 1.2, 1.4)
-ARRAY = ("offshore", *(f"array_{x:g}".replace(".", "_") for x in ARRAY_X))
-_GAUGES = ", ".join(
-    [f'{{name="offshore", x={GAUGE_X}}}']
-    + [f'{{name="{name}", x={x}}}' for name, x in zip(ARRAY[1:], ARRAY_X, strict=True)]
-)
-CONTINUOUS = ("--set", f"gauges=[{_GAUGES}]")
+ARRAY = ("offshore", *(array_gauge_name(x) for x in ARRAY_X))
+CONTINUOUS = ("--set", gauges_override(list(zip(ARRAY, (GAUGE_X, *ARRAY_X), strict=True))))
 RUNS = {
     "train_none": ('"none"', TRAIN),
     "train_active": ('"active"', TRAIN),

@@ -36,8 +36,8 @@ from sphflume.wavemaker import G, wavenumber
 PHASE_SAMPLES = 200  # points of the trapezoidal integral of k between x_ref and each gauge
 MIN_SAMPLES = 8  # a window's samples per gauge and harmonic, at least (four unknowns each)
 # harmonics fitted for the height of a wave beyond second-order Stokes theory: in Saville's 1 m
-# wave over 2.5 m (Ursell number 30) the second adds 6 % to the first harmonic's height, the
-# third 3 %, the fourth 1.5 %
+# wave over 2.5 m (Ursell number 30; configuration 2 at dx 0.075 m, cases/saville/long_results)
+# the second added about 6 % to the first harmonic's height, the third 3 %, the fourth 1.5 %
 HARMONICS = 3
 
 
@@ -56,7 +56,7 @@ class RegularSplit:
     """One window's split at x_ref."""
 
     t_start: float
-    incident_height: float  # twice the incident first-harmonic amplitude [m]
+    incident_height: float  # crest to trough of the incident wave as fitted [m]
     reflected_height: float  # [m]
 
     @property
