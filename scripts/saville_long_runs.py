@@ -51,7 +51,7 @@ from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
 OUT = ROOT / "runs" / "saville_long"
 KEPT = ROOT / "cases" / "saville" / "long_results"
-KEPT_FILES = ("summary.json", "overtopping.csv", "gauges.csv", "script_run.json")
+KEPT_FILES = ("summary.json", "overtopping.csv", "gauges.csv", "paddle.csv", "script_run.json")
 PAGE = ROOT / "docs" / "validation" / "saville_long_runs.md"
 SETTINGS = (
     'wavemaker.absorption="active"',

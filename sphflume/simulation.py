@@ -530,7 +530,13 @@ class Simulation:
         self.t, self.wall_before, self.resumes, self.resumed_from = 0.0, 0.0, 0, None
         model = self.model
         self.recorder = Recorder(
-            setup, out_dir, model.physics.kernel, model.ids, model.particles.x, model.particles.kind
+            setup,
+            out_dir,
+            model.physics.kernel,
+            model.ids,
+            model.particles.x,
+            model.particles.kind,
+            model.motion,
         )
         if resume:
             self._resume()

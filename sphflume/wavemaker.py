@@ -796,9 +796,15 @@ class AbsorbingPiston:
     ``lag_time`` the excess passes a first-order low pass that delays it by that phase at the
     wave's frequency, its gain restored there (:meth:`_lagged`). The reading is the state at
     the start of each step (one time step of lag). The excess :math:`\eta_m - \eta_t` is
-    taken less its exponential mean over five periods, so that a gauge's constant bias (a
-    constant offset of the SPH free surface) does not make the paddle creep, and a drift term
-    :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to zero.
+    taken less its slow part, followed in level and trend by a critically damped tracker of
+    rate :math:`a = 1/(5T)` (its complement passes :math:`s^2/(s+a)^2`: 0.998 of the wave's
+    amplitude, 3.6 degrees ahead): neither a gauge's constant bias (a constant offset of the
+    SPH free surface) nor a still-water level that rises or falls steadily (water overtopped
+    and drained, or returned in front of the paddle) makes the paddle creep. With the mean
+    alone (first order), a level changing at a rate r left the paddle an offset
+    :math:`G r \tau\, 5T` (metres in the Saville flume, where it ran into the stroke's end).
+    A drift term :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to
+    zero.
 
     Parameters
     ----------
@@ -836,8 +842,9 @@ class AbsorbingPiston:
     offset: float = 0.0  # X_c, the paddle's offset from the target motion, at t0
     offset_rate: float = 0.0  # u_c, constant over the step from t0
     t0: float = 0.0
-    mean: float = 0.0  # exponential mean of the excess eta_m - eta_t
-    lagged: float = 0.0  # the excess less its mean, through the lag filter
+    mean: float = 0.0  # the slow part of the excess eta_m - eta_t
+    lagged: float = 0.0  # the excess less its slow part, through the lag filter
+    trend: float = 0.0  # the slow part's rate of change [m/s]
 
     MEAN_PERIODS = 5.0
 
@@ -863,7 +870,7 @@ class AbsorbingPiston:
         reading = float(self.measure(particles, face + self.gauge_offset))
         # a dry gauge (in a trough) tells nothing: no correction from it
         excess = reading - self.target_elevation(t) if math.isfinite(reading) else self.mean
-        self.mean += (excess - self.mean) * min(1.0, dt / (self.MEAN_PERIODS * self.target.period))
+        self._follow_slow_part(excess, dt)
         limit = self.offset_limit
         self.offset = min(max(self.offset + self.offset_rate * (t - self.t0), -limit), limit)
         self.offset_rate = -self.gain * self._lagged(excess - self.mean, dt)
@@ -871,6 +878,14 @@ class AbsorbingPiston:
         if abs(self.offset + self.offset_rate * dt) > limit:  # the stroke's end: held there
             self.offset_rate = (math.copysign(limit, self.offset_rate) - self.offset) / dt
         self.t0 = t
+
+    def _follow_slow_part(self, excess: float, dt: float) -> None:
+        """Level and trend of the excess, by a critically damped second-order tracker (level'
+        = trend + 2a (e - level), trend' = a^2 (e - level)): a ramp is followed without lag."""
+        rate = min(1.0, dt / (self.MEAN_PERIODS * self.target.period))  # a dt
+        error = excess - self.mean
+        self.mean += self.trend * dt + 2.0 * rate * error
+        self.trend += rate * rate / dt * error
 
     def _lagged(self, excess: float, dt: float) -> float:
         """The excess through a first-order low pass of time constant ``lag_time``, scaled to
@@ -884,8 +899,13 @@ class AbsorbingPiston:
 
     def state(self) -> np.ndarray:
         """What a checkpoint keeps."""
-        return np.array([self.offset, self.offset_rate, self.t0, self.mean, self.lagged])
+        return np.array(
+            [self.offset, self.offset_rate, self.t0, self.mean, self.lagged, self.trend]
+        )
 
     def restore(self, state: np.ndarray) -> None:
+        """A state of 4 or 5 entries (checkpoints from before the lag filter or the trend)
+        restores with those at zero."""
         self.offset, self.offset_rate, self.t0, self.mean = (float(v) for v in state[:4])
         self.lagged = float(state[4]) if len(state) > 4 else 0.0
+        self.trend = float(state[5]) if len(state) > 5 else 0.0

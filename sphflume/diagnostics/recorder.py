@@ -27,18 +27,28 @@ from sphflume.diagnostics.reflection import (
 )
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
+from sphflume.wavemaker import AbsorbingPiston
 
 
 class Recorder:
     """Samples every probe of a case at the probe times and keeps their CSV series."""
 
-    def __init__(self, setup: Setup, out_dir: Path, kernel: Any, ids, x, kind):
+    def __init__(self, setup: Setup, out_dir: Path, kernel: Any, ids, x, kind, motion=None):
         case, profile = setup.case, setup.profile
         support = support_radius(kernel)
         self.setup = setup
         self.gauges = self.gauge_series = None
         self.probes = self.probe_series = None
         self.line = self.line_series = None
+        self.paddle = self.paddle_series = None
+        if isinstance(motion, AbsorbingPiston):
+            self.paddle = motion
+            self.paddle_series = CsvSeries(
+                out_dir / "paddle.csv",
+                ["t", "displacement_m", "absorption_offset_m"],
+                "absorbing paddle: the face's displacement from rest (m) and the part of it "
+                "the absorption added to the target motion (m)",
+            )
         if case.gauges:
             beds = [profile.bed_level_at(g.x) for g in case.gauges]
             self.gauges = WaveGauges(
@@ -96,6 +106,10 @@ class Recorder:
             rate = (total - v_prev) / (t - t_prev) if t > t_prev else 0.0
             self.line_series.append([t, total, rate])
             self._last = (t, total)
+        if self.paddle is not None:
+            displacement = float(self.paddle.displacement(t, 0.0))
+            offset = displacement - float(self.paddle.target.displacement(t, 0.0))
+            self.paddle_series.append([t, displacement, offset])
 
     def state(self) -> dict[str, Any]:
         """What a checkpoint must hold to continue the series (the CSV rows are in their files)."""
@@ -112,7 +126,7 @@ class Recorder:
     def resume(self, t: float, state: dict[str, Any]) -> None:
         """Continue from a checkpoint at time t: the series read back from their files without
         the rows after t (a run killed after its checkpoint wrote some), the line's state."""
-        for name in ("gauge_series", "probe_series", "line_series"):
+        for name in ("gauge_series", "probe_series", "line_series", "paddle_series"):
             series = getattr(self, name)
             if series is not None and series.path.exists():
                 loaded = CsvSeries.load(series.path, series.description)
@@ -135,6 +149,7 @@ class Recorder:
             "gauges.csv": "m",
             "pressure.csv": "Pa",
             "overtopping.csv": {"volume_m2": "m^2/m", "discharge_m2_s": "m^2/s per m"},
+            "paddle.csv": "m",
         }
         block = {}
         for series in self._series():
@@ -146,7 +161,7 @@ class Recorder:
         return block
 
     def _series(self) -> list[CsvSeries]:
-        candidates = (self.gauge_series, self.probe_series, self.line_series)
+        candidates = (self.gauge_series, self.probe_series, self.line_series, self.paddle_series)
         return [series for series in candidates if series is not None]
 
     def summary(self) -> dict[str, Any] | None:

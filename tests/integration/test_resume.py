@@ -187,7 +187,8 @@ def test_leapfrog_with_lagged_sps_resumes_bit_identically(tmp_path, probes_case)
 
 
 def test_an_absorbing_paddle_resumes_bit_identically(tmp_path, data_dir) -> None:
-    """The absorbing piston carries state (its offset, rate and mean) in the checkpoint."""
+    """The absorbing piston carries state (its offset, rate, slow part and lag) in the
+    checkpoint, and its paddle.csv series goes on where it was."""
     case = data_dir / "absorption_flume.toml"
     extra = (
         "--set", "numerics.particle_spacing=0.04",
@@ -204,7 +205,10 @@ def test_an_absorbing_paddle_resumes_bit_identically(tmp_path, data_dir) -> None
     first, second = final_particles(whole), final_particles(out)
     for name in first:
         np.testing.assert_array_equal(first[name], second[name], err_msg=name)
-    assert (whole / "gauges.csv").read_text() == (out / "gauges.csv").read_text()
+    for name in ("gauges.csv", "paddle.csv"):
+        assert (whole / name).read_text() == (out / name).read_text(), name
+    paddle = CsvSeries.load(out / "paddle.csv")
+    assert len(paddle) > 5 and np.any(paddle.column("absorption_offset_m") != 0.0)
 
 
 def test_killed_run_leaves_parseable_files_and_resumes(tmp_path, probes_case, uninterrupted):

@@ -400,13 +400,30 @@ def test_a_constant_bias_of_the_gauge_is_forgotten_and_a_dry_gauge_ignored() -> 
     bias = 0.002
     absorber = _absorber(lambda particles, x0: absorber.target_elevation(t) + bias)
     dt = 0.01
-    for k in range(3000):  # 30 s, 25 periods
+    for k in range(6000):  # 60 s, 50 periods: the tracker's (1 - a t) exp(-a t) is 4e-4
         t = k * dt
         absorber.before_step(None, t, dt)
     assert abs(absorber.offset_rate) < 0.01 * 2.0 * bias
     dry = _absorber(lambda particles, x0: math.nan)
     dry.before_step(None, 0.3, dt)
     assert dry.offset_rate == 0.0
+
+
+def test_a_steadily_rising_level_does_not_make_the_paddle_creep() -> None:
+    """Water returned in front of the paddle (or drained from the flume) changes the level
+    at the gauge at a steady rate r. With the mean alone the paddle kept an offset
+    G r tau 5T; the tracker follows the ramp, so the drift term takes the offset to zero."""
+    rate, gain, drift_time = 0.001, 2.0, 2.0
+    absorber = _absorber(
+        lambda particles, x0: absorber.target_elevation(t) + rate * t, gain, drift_time=drift_time
+    )
+    dt = 0.01
+    for k in range(6000):
+        t = k * dt
+        absorber.before_step(None, t, dt)
+    first_order_offset = gain * rate * drift_time * absorber.MEAN_PERIODS * 1.2
+    assert abs(absorber.offset) < 0.01 * first_order_offset
+    assert absorber.trend == pytest.approx(rate, rel=1e-3)
 
 
 def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() -> None:
@@ -419,12 +436,7 @@ def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() 
     assert abs(absorber.offset) < 0.3 * math.exp(-1.9)  # 4 s at tau = 2 s
     copy = _absorber(lambda particles, x0: 0.0, drift_time=2.0)
     copy.restore(absorber.state())
-    assert (copy.offset, copy.offset_rate, copy.t0, copy.mean) == (
-        absorber.offset,
-        absorber.offset_rate,
-        absorber.t0,
-        absorber.mean,
-    )
+    assert list(copy.state()) == list(absorber.state())
 
 
 # --------------------------------------------------------------------------------------------
@@ -576,4 +588,6 @@ def test_an_absorber_without_lag_time_reads_the_excess_as_it_is_and_old_states_r
     absorber = _absorber(lambda particles, x0: 0.0)
     assert absorber._lagged(0.37, 0.01) == 0.37
     absorber.restore(np.array([0.1, 0.2, 0.3, 0.4]))  # a checkpoint from before the filter
-    assert (absorber.offset, absorber.lagged) == (0.1, 0.0)
+    assert (absorber.offset, absorber.lagged, absorber.trend) == (0.1, 0.0, 0.0)
+    absorber.restore(np.array([0.1, 0.2, 0.3, 0.4, 0.5]))  # before the trend
+    assert (absorber.lagged, absorber.trend) == (0.5, 0.0)
