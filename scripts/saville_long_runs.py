@@ -204,18 +204,33 @@ def run_lines(path: Path) -> list[str]:
 
 
 def _paddle_line(path: Path, summary: dict) -> str:
-    """Where the absorbing paddle ended: its offset from the target motion, and its limit."""
+    """Where the absorbing paddle went: its offset from the target motion at the end and,
+    where the run wrote paddle.csv, its range over the run and when it first reached its
+    limit."""
     offset = json.loads((path / "paddle.json").read_text(encoding="utf-8"))["offset_m"]
     if offset is None:
         return "- paddle: no absorber state in the checkpoint"
     source = str(path / "summary.json")
     setup = build_setup(validate_case(summary["inputs"], source), source)
     limit = absorption_room(setup.case) * setup.motion.excursion
-    return (
-        f"- absorbing paddle: offset from its target motion {offset:+.3f} m at the end "
-        "(the drift correction pulls it back over 4 periods; since 3910602 it is held within "
-        f"one target excursion, {limit:.3f} m here)"
-    )
+    line = f"- absorbing paddle: offset from its target motion {offset:+.3f} m at the end"
+    if (path / "paddle.csv").exists():
+        series = np.genfromtxt(path / "paddle.csv", names=True, delimiter=",")
+        offsets = series["absorption_offset_m"]
+        at_limit = np.flatnonzero(np.abs(offsets) >= limit * (1.0 - 1e-6))
+        reached = (
+            f"first reached at t = {series['t'][at_limit[0]]:.1f} s" if at_limit.size else "never"
+        )
+        line += (
+            f", {offsets.min():+.3f} to {offsets.max():+.3f} m over the run; its limit, one "
+            f"target excursion ({limit:.3f} m), {reached}"
+        )
+    else:
+        line += (
+            f" (no paddle.csv: a run from before f85747d; held within one target excursion, "
+            f"{limit:.3f} m, since 3910602)"
+        )
+    return line
 
 
 def _fall(balance: dict) -> float:

@@ -68,7 +68,7 @@ from sphflume.threads import (
 from sphflume.throughput import record_run
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import land_on, stable_timestep
-from sphflume.wavemaker import AbsorbingPiston
+from sphflume.wavemaker import AbsorbingPiston, slow_filters_lead
 
 REORDER_INTERVAL = 50
 # Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
@@ -429,18 +429,30 @@ def paddle_motion(setup: Setup) -> Any:
         measure=gauge.at,
         drift_time=ABSORPTION_DRIFT_PERIODS * wavemaker.period,
         offset_limit=absorption_room(setup.case) * setup.motion.excursion,
-        lag_time=gauge_lag_time(gauge_offset, waves.wavelength, omega),
+        lag_time=gauge_lag_time(
+            gauge_offset,
+            waves.wavelength,
+            omega,
+            slow_filters_lead(AbsorbingPiston.MEAN_PERIODS, ABSORPTION_DRIFT_PERIODS),
+        ),
     )
 
 
-def gauge_lag_time(gauge_offset: float, wavelength: float, omega: float) -> float:
+def gauge_lag_time(
+    gauge_offset: float, wavelength: float, omega: float, lead: float = 0.0
+) -> float:
     """The lag filter's time constant that delays the absorber's reading by the phase an
-    incoming wave gains on its way from the gauge to the face, k s (capped at 45 degrees)."""
-    phase = min(2.0 * math.pi * gauge_offset / wavelength, math.pi / 4)
+    incoming wave gains on its way from the gauge to the face, k s, and by ``lead``, what the
+    slow filters put ahead (:func:`~sphflume.wavemaker.slow_filters_lead`); capped at 45
+    degrees."""
+    phase = min(2.0 * math.pi * gauge_offset / wavelength + lead, math.pi / 4)
     return math.tan(phase) / omega
 
 
-ABSORPTION_DRIFT_PERIODS = 4  # the drift correction's time scale, in wave periods
+# the drift correction's time scale, in wave periods: with the tracker's 2.5 the returned
+# water's long wave at the Saville paddle (a step of about 4 cm) moves the offset by a
+# third of a metre at most, against 0.6 m at 4 periods (a linear model of the loop)
+ABSORPTION_DRIFT_PERIODS = 2
 
 
 def warm_up(setup: Setup) -> float:

@@ -776,6 +776,17 @@ def make_motion(
 # --------------------------------------------------------------------------------------------
 # active absorption
 # --------------------------------------------------------------------------------------------
+def slow_filters_lead(mean_periods: float, drift_periods: float) -> float:
+    r"""Phase lead [rad], at the wave's own frequency, of the absorber's two slow filters: the
+    tracker's complement :math:`s^2/(s+a)^2`, :math:`a = \omega/(2\pi n_m)`, leads by
+    :math:`2\arctan(1/(2\pi n_m))`, and the drift term (the offset's response
+    :math:`s/(s + 1/\tau)` times the ideal, :math:`\tau = n_d T`) by
+    :math:`\arctan(1/(2\pi n_d))`."""
+    return 2.0 * math.atan(1.0 / (2.0 * math.pi * mean_periods)) + math.atan(
+        1.0 / (2.0 * math.pi * drift_periods)
+    )
+
+
 @dataclass
 class AbsorbingPiston:
     r"""A piston that makes its target wave and absorbs the waves that come back to it.
@@ -797,14 +808,17 @@ class AbsorbingPiston:
     wave's frequency, its gain restored there (:meth:`_lagged`). The reading is the state at
     the start of each step (one time step of lag). The excess :math:`\eta_m - \eta_t` is
     taken less its slow part, followed in level and trend by a critically damped tracker of
-    rate :math:`a = 1/(5T)` (its complement passes :math:`s^2/(s+a)^2`: 0.998 of the wave's
-    amplitude, 3.6 degrees ahead): neither a gauge's constant bias (a constant offset of the
-    SPH free surface) nor a still-water level that rises or falls steadily (water overtopped
-    and drained, or returned in front of the paddle) makes the paddle creep. With the mean
-    alone (first order), a level changing at a rate r left the paddle an offset
-    :math:`G r \tau\, 5T` (metres in the Saville flume, where it ran into the stroke's end).
-    A drift term :math:`-X_c/\tau` pulls the paddle's offset from its target motion back to
-    zero.
+    rate :math:`a = 1/(2.5T)` (its complement passes :math:`s^2/(s+a)^2`): neither a gauge's
+    constant bias (a constant offset of the SPH free surface) nor a still-water level that
+    rises or falls steadily (water overtopped and drained, or returned in front of the paddle)
+    makes the paddle creep. With the mean alone (first order, over five periods), a level
+    changing at a rate r left the paddle an offset :math:`G r \tau\, 5T`, and a step b in the
+    level (the returned water's long wave) moved it by :math:`G b \cdot 5T`: metres in the
+    Saville flume, where it ran into the stroke's end. A drift term :math:`-X_c/\tau` pulls the
+    paddle's offset from its target motion back to zero. Both act on the wave too, ahead of it
+    in phase at its own frequency (:func:`slow_filters_lead`, 12 degrees with the simulation's
+    :math:`\tau = 2T`); the lag filter takes that lead back with the gauge's (the loss of gain,
+    0.7 %, is left).
 
     Parameters
     ----------
@@ -846,7 +860,7 @@ class AbsorbingPiston:
     lagged: float = 0.0  # the excess less its slow part, through the lag filter
     trend: float = 0.0  # the slow part's rate of change [m/s]
 
-    MEAN_PERIODS = 5.0
+    MEAN_PERIODS = 2.5  # the slow part's tracker: a = 1 / (MEAN_PERIODS T)
 
     @property
     def delay(self) -> float:

@@ -584,6 +584,43 @@ def test_the_lag_filter_delays_the_excess_by_k_s_at_the_wave_frequency_keeping_i
     assert gauge_lag_time(1.0, wavelength, omega) == pytest.approx(1.0 / omega)  # capped
 
 
+def test_with_its_lead_taken_back_the_correction_is_in_phase_with_the_ideal_one() -> None:
+    """An incoming excess A sin(omega t) at the face (no gauge distance): the ideal paddle
+    offset is -G times its integral. The slow part's tracker and the drift term put the
+    correction ahead by slow_filters_lead; the lag filter, given that lead, takes it back."""
+    from sphflume.simulation import ABSORPTION_DRIFT_PERIODS, gauge_lag_time
+    from sphflume.wavemaker import AbsorbingPiston, PistonMotion, slow_filters_lead
+
+    period, gain, amplitude = 1.2, 2.0, 0.01
+    omega = 2 * math.pi / period
+    lead = slow_filters_lead(AbsorbingPiston.MEAN_PERIODS, ABSORPTION_DRIFT_PERIODS)
+    assert 0.1 < lead < 0.25
+    target = PistonMotion(stroke=0.0, period=period, ramp_time=period)
+    errors, clock = {}, {"t": 0.0}
+    for name, lag in (("without", 0.0), ("with", gauge_lag_time(0.0, 1.94, omega, lead))):
+        absorber = AbsorbingPiston(
+            target,
+            gain,
+            1.5,
+            0.0,
+            0.0,
+            lambda p, x0: amplitude * math.sin(omega * clock["t"]),
+            ABSORPTION_DRIFT_PERIODS * period,
+            lag_time=lag,
+        )
+        dt = 1e-3
+        worst = 0.0
+        for k in range(int(30 * period / dt)):
+            t = clock["t"] = k * dt
+            absorber.before_step(None, t, dt)
+            if t > 25 * period:
+                ideal = gain * amplitude * math.cos(omega * t) / omega
+                worst = max(worst, abs(absorber.offset - ideal))
+        errors[name] = worst / (gain * amplitude / omega)
+    assert errors["without"] > 0.8 * lead  # a lead of that size, uncorrected
+    assert errors["with"] < 0.02
+
+
 def test_an_absorber_without_lag_time_reads_the_excess_as_it_is_and_old_states_restore() -> None:
     absorber = _absorber(lambda particles, x0: 0.0)
     assert absorber._lagged(0.37, 0.01) == 0.37
