@@ -53,6 +53,7 @@ OUT = ROOT / "runs" / "saville_long"
 KEPT = ROOT / "cases" / "saville" / "long_results"
 KEPT_FILES = ("summary.json", "overtopping.csv", "gauges.csv", "paddle.csv", "script_run.json")
 PAGE = ROOT / "docs" / "validation" / "saville_long_runs.md"
+FIGURE = PAGE.with_suffix(".png")
 SETTINGS = (
     'wavemaker.absorption="active"',
     "wavemaker.order=2",
@@ -310,10 +311,51 @@ def window_table(kept: Path = KEPT) -> list[str]:
     return lines
 
 
+def paddle_figure(runs: list[Path]) -> list[str]:
+    """The absorbing paddle's offset from its target motion over each run that wrote
+    paddle.csv, in FIGURE; the page's lines that show it (none without such a run)."""
+    with_series = [path for path in runs if (path / "paddle.csv").exists()]
+    if not with_series:
+        return []
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 3.4))
+    for path in with_series:
+        series = np.genfromtxt(path / "paddle.csv", names=True, delimiter=",")
+        record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
+        ax.plot(
+            series["t"],
+            series["absorption_offset_m"],
+            lw=0.8,
+            label=f"{path.name} ({record['commit']})",
+        )
+    summary = json.loads((with_series[0] / "summary.json").read_text(encoding="utf-8"))
+    source = str(with_series[0] / "summary.json")
+    setup = build_setup(validate_case(summary["inputs"], source), source)
+    limit = absorption_room(setup.case) * setup.motion.excursion
+    for sign in (-1, 1):
+        ax.axhline(sign * limit, color="grey", ls="--", lw=0.8)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("absorption offset (m)")
+    ax.set_title(
+        "Absorbing paddle: offset from the target motion (dashed: stroke limit)", fontsize=9
+    )
+    ax.legend(fontsize=7, loc="lower right")
+    fig.tight_layout()
+    temporary = FIGURE.with_name(f".{FIGURE.name}.tmp.png")
+    fig.savefig(temporary, dpi=120)
+    temporary.replace(FIGURE)
+    plt.close(fig)
+    return [f"![absorbing paddle's offset]({FIGURE.name})", ""]
+
+
 def page() -> str:
     title = "Saville overtopping over 20 waves (issue 15)"
     lines = page_header(title, "saville_long_runs.py", PAGE, ROOT, __doc__)
-    lines += ["## All runs", "", *window_table(), ""]
+    lines += ["## All runs", "", *window_table(), "", *paddle_figure(kept_runs())]
     for path in kept_runs():
         lines += run_lines(path)
     return "\n".join(lines)
