@@ -208,9 +208,12 @@ def page() -> str:
         "which linear theory says leaves a reflection of tan(k s / 2) = 0.16 in amplitude; the "
         "absorber's lag filter (a first-order low pass on the excess with that lag at the "
         "wave's frequency) takes it out. Without the filter (runs at 5393087 and, for the "
-        "continuous run, fe4fb76; their folders are not kept) the surface measure was the "
-        "same (0.157 J/m, 2.5 %) and the incident wave of section 2 ranged -8 % to +11 % of H; "
-        "with it, as below.",
+        "continuous run, fe4fb76) the surface measure was 0.157 J/m (2.5 %) and the incident "
+        "wave of section 2 ranged -8 % to +11 % of H; with it, but with the slow part of the "
+        "excess taken as its mean over five periods and the drift over four (e30e6c0), 0.158 "
+        "J/m (2.5 %) and -3 % to +9 %; with the slow part's tracker over 2.5 periods, the "
+        "drift over two and their lead taken back by the filter (4ad4dc5), as here. The "
+        "earlier runs' folders are not kept.",
         "",
         "## 2. Continuous generation: wave height per period at x = 1.0 m",
         "",
