@@ -44,7 +44,7 @@ from validation_runs import (  # noqa: E402
     run_then_write,
 )
 
-from sphflume.build import absorption_room, build_setup  # noqa: E402
+from sphflume.build import absorption_offset_limit, build_setup  # noqa: E402
 from sphflume.case.io import validate_case  # noqa: E402
 from sphflume.checkpoint import CHECKPOINT  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
@@ -211,9 +211,7 @@ def _paddle_line(path: Path, summary: dict) -> str:
     offset = json.loads((path / "paddle.json").read_text(encoding="utf-8"))["offset_m"]
     if offset is None:
         return "- paddle: no absorber state in the checkpoint"
-    source = str(path / "summary.json")
-    setup = build_setup(validate_case(summary["inputs"], source), source)
-    limit = absorption_room(setup.case) * setup.motion.excursion
+    limit = offset_limit(path, summary)
     line = f"- absorbing paddle: offset from its target motion {offset:+.3f} m at the end"
     if (path / "paddle.csv").exists():
         series = np.genfromtxt(path / "paddle.csv", names=True, delimiter=",")
@@ -223,7 +221,8 @@ def _paddle_line(path: Path, summary: dict) -> str:
             f"first reached at t = {series['t'][at_limit[0]]:.1f} s" if at_limit.size else "never"
         )
         line += (
-            f", {offsets.min():+.3f} to {offsets.max():+.3f} m over the run; its limit, one "
+            f", {offsets.min():+.3f} to {offsets.max():+.3f} m over t = {series['t'][0]:.0f}-"
+            f"{series['t'][-1]:.0f} s; its limit, one "
             f"target excursion ({limit:.3f} m), {reached}"
         )
     else:
@@ -232,6 +231,12 @@ def _paddle_line(path: Path, summary: dict) -> str:
             f"{limit:.3f} m, since 3910602)"
         )
     return line
+
+
+def offset_limit(path: Path, summary: dict) -> float:
+    """The absorbing paddle's largest offset from its target motion in a kept run [m]."""
+    source = str(path / "summary.json")
+    return absorption_offset_limit(build_setup(validate_case(summary["inputs"], source), source))
 
 
 def _fall(balance: dict) -> float:
@@ -325,19 +330,17 @@ def paddle_figure(runs: list[Path]) -> list[str]:
     fig, ax = plt.subplots(figsize=(7, 3.4))
     for path in with_series:
         series = np.genfromtxt(path / "paddle.csv", names=True, delimiter=",")
+        summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
         record = json.loads((path / "script_run.json").read_text(encoding="utf-8"))
-        ax.plot(
+        (line,) = ax.plot(
             series["t"],
             series["absorption_offset_m"],
             lw=0.8,
             label=f"{path.name} ({record['commit']})",
         )
-    summary = json.loads((with_series[0] / "summary.json").read_text(encoding="utf-8"))
-    source = str(with_series[0] / "summary.json")
-    setup = build_setup(validate_case(summary["inputs"], source), source)
-    limit = absorption_room(setup.case) * setup.motion.excursion
-    for sign in (-1, 1):
-        ax.axhline(sign * limit, color="grey", ls="--", lw=0.8)
+        limit = offset_limit(path, summary)
+        for sign in (-1, 1):
+            ax.axhline(sign * limit, color=line.get_color(), ls="--", lw=0.6)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("absorption offset (m)")
     ax.set_title(

@@ -445,6 +445,12 @@ def absorption_room(case: Case) -> float:
     return ABSORPTION_ROOM if getattr(case.wavemaker, "absorption", "none") == "active" else 0.0
 
 
+def absorption_offset_limit(setup: Setup) -> float:
+    """The largest offset of an absorbing paddle from its target motion [m] (0 without
+    absorption): its room times the target excursion."""
+    return absorption_room(setup.case) * setup.motion.excursion
+
+
 def _paddle_travel(case: Case, motion: Any, profile: FlumeProfile, h: float) -> float:
     """How far behind its rest position the bed must extend: the largest excursion (with an
     absorbing paddle's room) plus 2h."""

@@ -22,7 +22,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 from sphflume import __version__
 from sphflume.build import (
     Setup,
-    absorption_room,
+    absorption_offset_limit,
     domain_box,
     initial_particles,
     make_physics,
@@ -428,7 +428,7 @@ def paddle_motion(setup: Setup) -> Any:
         face_x=setup.profile.x_start,
         measure=gauge.at,
         drift_time=ABSORPTION_DRIFT_PERIODS * wavemaker.period,
-        offset_limit=absorption_room(setup.case) * setup.motion.excursion,
+        offset_limit=absorption_offset_limit(setup),
         lag_time=gauge_lag_time(
             gauge_offset,
             waves.wavelength,
@@ -449,9 +449,10 @@ def gauge_lag_time(
     return math.tan(phase) / omega
 
 
-# the drift correction's time scale, in wave periods: with the tracker's 2.5 the returned
-# water's long wave at the Saville paddle (a step of about 4 cm) moves the offset by a
-# third of a metre at most, against 0.6 m at 4 periods (a linear model of the loop)
+# the drift correction's time scale, in wave periods. A step of about 4 cm in the level at
+# the Saville paddle (the returned water's long wave) moved the offset by 0.54 m at most with
+# the tracker over 2.5 periods and this drift (measured, configuration 1 at dx 0.1 m), where
+# a tracker over 5 periods and a drift over 4 took it to the stroke's end (0.66 m)
 ABSORPTION_DRIFT_PERIODS = 2
 
 

@@ -813,8 +813,9 @@ class AbsorbingPiston:
     rises or falls steadily (water overtopped and drained, or returned in front of the paddle)
     makes the paddle creep. With the mean alone (first order, over five periods), a level
     changing at a rate r left the paddle an offset :math:`G r \tau\, 5T`, and a step b in the
-    level (the returned water's long wave) moved it by :math:`G b \cdot 5T`: metres in the
-    Saville flume, where it ran into the stroke's end. A drift term :math:`-X_c/\tau` pulls the
+    level (the returned water's long wave) moved it by up to :math:`G b \cdot 5T` (without
+    the drift term; half a metre with it in the Saville flume, where it ran into the
+    stroke's end). A drift term :math:`-X_c/\tau` pulls the
     paddle's offset from its target motion back to zero. Both act on the wave too, ahead of it
     in phase at its own frequency (:func:`slow_filters_lead`, 12 degrees with the simulation's
     :math:`\tau = 2T`); the lag filter takes that lead back with the gauge's (the loss of gain,
@@ -882,12 +883,16 @@ class AbsorbingPiston:
         """Measure, and set the correction for the step from t."""
         face = self.face_x + float(self.displacement(t, 0.0))
         reading = float(self.measure(particles, face + self.gauge_offset))
-        # a dry gauge (in a trough) tells nothing: no correction from it
-        excess = reading - self.target_elevation(t) if math.isfinite(reading) else self.mean
-        self._follow_slow_part(excess, dt)
+        if math.isfinite(reading):
+            excess = reading - self.target_elevation(t)
+            self._follow_slow_part(excess, dt)
+            fast = excess - self.mean
+        else:  # a dry gauge (in a trough) tells nothing: no correction from it
+            self.mean += self.trend * dt
+            fast = 0.0
         limit = self.offset_limit
         self.offset = min(max(self.offset + self.offset_rate * (t - self.t0), -limit), limit)
-        self.offset_rate = -self.gain * self._lagged(excess - self.mean, dt)
+        self.offset_rate = -self.gain * self._lagged(fast, dt)
         self.offset_rate -= self.offset / self.drift_time
         if abs(self.offset + self.offset_rate * dt) > limit:  # the stroke's end: held there
             self.offset_rate = (math.copysign(limit, self.offset_rate) - self.offset) / dt

@@ -1,5 +1,6 @@
-"""The run's measurements: gauges, pressure probes and the overtopping line, each sampled on
-the probe schedule into its CSV series, and the overtopping statistics for the summary."""
+"""The run's measurements: gauges, pressure probes, the overtopping line and an absorbing
+paddle's motion, each sampled on the probe schedule into its CSV series, and the overtopping
+statistics for the summary."""
 
 from __future__ import annotations
 

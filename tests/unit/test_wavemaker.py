@@ -400,19 +400,22 @@ def test_a_constant_bias_of_the_gauge_is_forgotten_and_a_dry_gauge_ignored() -> 
     bias = 0.002
     absorber = _absorber(lambda particles, x0: absorber.target_elevation(t) + bias)
     dt = 0.01
-    for k in range(6000):  # 60 s, 50 periods: the tracker's (1 - a t) exp(-a t) is 4e-4
+    for k in range(6000):  # 60 s, 50 periods: the tracker's (1 - a t) exp(-a t) is 4e-8
         t = k * dt
         absorber.before_step(None, t, dt)
     assert abs(absorber.offset_rate) < 0.01 * 2.0 * bias
     dry = _absorber(lambda particles, x0: math.nan)
+    dry.trend = 0.01  # a level that was rising when the gauge fell dry
     dry.before_step(None, 0.3, dt)
     assert dry.offset_rate == 0.0
+    assert dry.mean == pytest.approx(0.01 * dt)
 
 
 def test_a_steadily_rising_level_does_not_make_the_paddle_creep() -> None:
     """Water returned in front of the paddle (or drained from the flume) changes the level
-    at the gauge at a steady rate r. With the mean alone the paddle kept an offset
-    G r tau 5T; the tracker follows the ramp, so the drift term takes the offset to zero."""
+    at the gauge at a steady rate r. With the mean alone (over MEAN_PERIODS) the paddle kept
+    an offset G r tau MEAN_PERIODS T; the tracker follows the ramp, so the drift term takes
+    the offset to zero."""
     rate, gain, drift_time = 0.001, 2.0, 2.0
     absorber = _absorber(
         lambda particles, x0: absorber.target_elevation(t) + rate * t, gain, drift_time=drift_time
