@@ -17,6 +17,8 @@ import hashlib
 import os
 import platform
 import sys
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
@@ -83,3 +85,52 @@ def _prune(current: Path) -> None:
 
 def _is_hex(name: str) -> bool:
     return all(c in "0123456789abcdef" for c in name)
+
+
+class NotCached(Exception):
+    """A jitted function was about to be compiled in this process: its code is not cached."""
+
+
+@contextmanager
+def compiling_refused(dispatcher) -> Iterator[None]:
+    """Within it, a call of ``dispatcher`` with argument types whose compiled code the cache
+    does not hold raises :class:`NotCached` instead of compiling it here; cached code loads as
+    usual.
+
+    Why: a parallel function that numba has just compiled and the same function loaded from
+    its cache can run differently optimised code (numba issue 10617). Here the rates pass's
+    driver then gave results that differed in the last digit, so that a case's first run
+    (compiled) differed from its reruns (loaded) by round-off, which grows over a long run, and
+    a killed first run did not resume bit for bit. Loading the code again in the process that
+    compiled it does not help (its symbols are taken). So the caller compiles in a child
+    process (:func:`sphflume.simulation.warm_up`) and every run loads the cached code. The
+    check reaches into numba's dispatcher and cache; where it cannot tell, it compiles here as
+    before.
+    """
+    original = dispatcher.compile
+
+    def compile_if_cached(signature):
+        if not _in_cache(dispatcher, signature):
+            raise NotCached(getattr(dispatcher, "__name__", "a jitted function"))
+        return original(signature)
+
+    dispatcher.compile = compile_if_cached
+    try:
+        yield
+    finally:
+        del dispatcher.compile  # the class's method again
+
+
+def _in_cache(dispatcher, signature) -> bool:
+    """Whether ``dispatcher`` holds, or its disk cache has, code for ``signature``."""
+    try:
+        from numba.core import sigutils
+
+        arguments, _ = sigutils.normalize_signature(signature)
+        if tuple(arguments) in dispatcher.overloads:
+            return True
+        cache = dispatcher._cache
+        key = cache._index_key(signature, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # numba's internals changed: cannot tell, so compile here
+        return True

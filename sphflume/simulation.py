@@ -39,6 +39,7 @@ from sphflume.checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
+from sphflume.compile_cache import NotCached, compiling_refused
 from sphflume.diagnostics.probes import WaveGauges
 from sphflume.diagnostics.recorder import Recorder
 from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED
@@ -52,6 +53,7 @@ from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
 from sphflume.sph.rates import (
     Particles,
     Physics,
+    _for_each_particle,
     allocate_rates,
     equation_of_state,
     evaluate_rates,
@@ -457,8 +459,25 @@ ABSORPTION_DRIFT_PERIODS = 2
 
 
 def warm_up(setup: Setup) -> float:
-    """Compile (or load from cache) every kernel on a small copy of the scene; returns seconds."""
+    """Compile (or load from cache) every kernel on a small copy of the scene; returns seconds.
+
+    The rates pass's parallel driver is never compiled in the process that runs: where the
+    cache lacks it, a child process compiles it (:func:`compile_in_child`) and this one loads
+    it, so that a first run computes with the same code as its reruns
+    (:func:`~sphflume.compile_cache.compiling_refused` says why).
+    """
     started = time.perf_counter()
+    try:
+        with compiling_refused(_for_each_particle):
+            exercise_kernels(setup)
+    except NotCached:
+        compile_in_child(setup)
+        exercise_kernels(setup)
+    return time.perf_counter() - started
+
+
+def exercise_kernels(setup: Setup) -> None:
+    """Run every kernel the case uses once, on a few particles of each kind."""
     model = make_model(setup)
     model.select(
         np.concatenate([np.flatnonzero(model.particles.kind == k)[:30] for k in (0, 1, 2)])
@@ -468,7 +487,26 @@ def warm_up(setup: Setup) -> float:
     if model.shepard_interval:
         model.filter_density()
     model.reorder()
-    return time.perf_counter() - started
+
+
+def compile_in_child(setup: Setup) -> None:
+    """Compile the case's kernels into the cache in a process of their own (``python -m
+    sphflume.compile_child``, the case on its standard input). If that fails, this process
+    compiles them itself when it next calls them."""
+    import json
+    import subprocess
+    import sys
+
+    payload = json.dumps(
+        {"case": setup.case.model_dump(mode="json", exclude_none=True), "source": setup.source}
+    )
+    subprocess.run(
+        [sys.executable, "-m", "sphflume.compile_child"],
+        input=payload,
+        text=True,
+        capture_output=True,
+        check=False,
+    )
 
 
 def _outside(p: Particles, box: tuple[float, float, float, float]) -> np.ndarray:

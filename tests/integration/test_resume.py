@@ -372,3 +372,29 @@ def test_a_batch_continues_an_interrupted_case_from_its_checkpoint(
     summary = json.loads((folder / "summary.json").read_text())
     assert summary["status"] == "completed" and summary["resume"]["resumes"] == 1
     assert_same_run(uninterrupted, folder)
+
+
+def test_a_first_run_with_an_empty_cache_computes_what_its_rerun_does(tmp_path, data_dir) -> None:
+    """numba's freshly compiled parallel code and the same code loaded from its cache can
+    differ in round-off (numba issue 10617); a run compiles the rates driver in a child
+    process and loads it, so the run that filled the cache and the one that read it agree
+    bit for bit (and a killed first run resumes exactly)."""
+    case = data_dir / "absorption_flume.toml"
+    extra = (
+        "--set", "numerics.particle_spacing=0.04",
+        "--set", "run.duration=0.3",
+        "--set", "output.snapshot_interval=0.3",
+    )  # fmt: skip
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env |= {"SPHFLUME_CACHE_DIR": str(tmp_path / "cache"), "NUMBA_NUM_THREADS": "1"}
+    for name in ("first", "rerun"):
+        done = subprocess.run(
+            command(case, tmp_path / name, *extra), env=env, capture_output=True, text=True
+        )
+        assert done.returncode == 0, done.stderr
+    first, rerun = final_particles(tmp_path / "first"), final_particles(tmp_path / "rerun")
+    for name in first:
+        np.testing.assert_array_equal(first[name], rerun[name], err_msg=name)
+    compiled = json.loads((tmp_path / "first" / "summary.json").read_text())["compile_time_s"]
+    loaded = json.loads((tmp_path / "rerun" / "summary.json").read_text())["compile_time_s"]
+    assert loaded < compiled

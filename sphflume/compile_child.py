@@ -1,0 +1,24 @@
+"""``python -m sphflume.compile_child``: compile a case's kernels into the cache and exit.
+
+The case arrives on standard input as JSON, ``{"case": <the case as data>, "source": <its
+file>}``; :func:`sphflume.compile_cache.compiling_refused` says why a run compiles in a child.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+
+
+def main() -> int:
+    from sphflume.build import build_setup
+    from sphflume.case.io import validate_case
+    from sphflume.simulation import exercise_kernels
+
+    data = json.loads(sys.stdin.read())
+    exercise_kernels(build_setup(validate_case(data["case"], data["source"]), data["source"]))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
