@@ -433,7 +433,11 @@ def twenty_wave_section() -> list[str]:
         "over waves 2-6 of the same runs beside it. Written by `scripts/saville_long_runs.py` "
         f"from the results kept in `{KEPT.relative_to(ROOT)}`; each wave's volume and height "
         "in `docs/validation/saville_long_runs.md`. The height at x = 7 m is max - min of each "
-        "wave, incident and reflected together (their separation is issue 16's).",
+        "wave, incident and reflected together; the incident height is split from the "
+        "reflected wave over gauges at x = 3, 5, 7 and 8.5 m (`overtopping.incident_gauges`, "
+        "where the run recorded them). Each row's commit is the one it ran at: rows from "
+        "before the absorber's slow-part tracker (4ad4dc5) had the paddle at its stroke limit "
+        "for much of the run.",
         "",
         *window_table(),
         "",
