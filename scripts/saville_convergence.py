@@ -435,7 +435,10 @@ def twenty_wave_section() -> list[str]:
         "in `docs/validation/saville_long_runs.md`. The height at x = 7 m is max - min of each "
         "wave, incident and reflected together; the incident height is split from the "
         "reflected wave over gauges at x = 3, 5, 7 and 8.5 m (`overtopping.incident_gauges`, "
-        "where the run recorded them). Each row's commit is the one it ran at: rows from "
+        "where the run recorded them), crest to trough, and its first harmonic's height "
+        "(twice its amplitude: what linear wavemaker theory's H is; the crest-to-trough "
+        "height also counts the higher harmonics, which the first-order absorber is not "
+        "tuned to). Each row's commit is the one it ran at: rows from "
         "before the absorber's slow-part tracker (4ad4dc5) had the paddle at its stroke limit "
         "for much of the run.",
         "",

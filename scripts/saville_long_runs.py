@@ -7,8 +7,9 @@ put back in front of the paddle; a run without it is labelled), ``run.duration =
 ``overtopping.last_wave = 20`` (the 20th wave's start is reached by about t = 100 s). The page
 lists, per run, each wave's overtopped volume and the wave height at the offshore gauge
 (x = 7 m; max - min of the wave, incident and reflected together) and, where the run recorded
-the offshore array (gauges at x = 3, 5, 7 and 8.5 m), the wave's incident height there and
-the reflection coefficient (``overtopping.incident_gauges``: least squares at the wave's
+the offshore array (gauges at x = 3, 5, 7 and 8.5 m), the wave's incident height there (crest
+to trough, and twice its first harmonic's amplitude, which is what linear wavemaker theory's H
+is) and the reflection coefficient (``overtopping.incident_gauges``: least squares at the wave's
 frequency over the array, sphflume.diagnostics.reflection), the mean and standard
 deviation of the volumes of waves 2-20, Q* over waves 2-6 against waves 2-20, what the
 draining basin removed and returned, and the fall of the still-water level that what was not
@@ -63,6 +64,7 @@ SETTINGS = (
     "overtopping.last_wave=20",
 )
 TARGET_HEIGHT = 1.0
+FIRST_HARMONIC = "offshore_incident_first_harmonic_height_m"
 # gauges beside the offshore one (x = 7 m) for the incident/reflected split: spacings of 1.5-5.5
 # m, L/15 to L/4 of the 22 m wave there, away from the split's singular spacings (L/2)
 ARRAY_X = (3.0, 5.0, 8.5)
@@ -166,8 +168,9 @@ def run_lines(path: Path) -> list[str]:
         f"{balance['particles_lost']}.",
         "",
         "| wave | start (s) | complete | overtopped volume (m^2/m) | height at x = 7 m (m) | "
-        "against H = 1 m | incident height at x = 7 m (m) | against H | reflection |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "against H = 1 m | incident height at x = 7 m (m) | against H | incident first "
+        "harmonic, 2 a1 (m) | against H | reflection |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for number, wave in enumerate(waves, start=1):
         reflection = wave.get("offshore_reflection")
@@ -175,25 +178,31 @@ def run_lines(path: Path) -> list[str]:
             f"| {number} | {wave['t_start_s']:.2f} | {'yes' if wave['complete'] else 'no'} | "
             f"{wave['overtopped_volume_m2']:.3f} | {_height(wave.get('offshore_height_m'))} | "
             f"{_height(wave.get('offshore_incident_height_m'))} | "
+            f"{_height(wave.get(FIRST_HARMONIC))} | "
             f"{'-' if reflection is None else f'{reflection:.2f}'} |"
         )
     heights = window_values(waves, "offshore_height_m")
     incident = window_values(waves, "offshore_incident_height_m")
+    first = window_values(waves, FIRST_HARMONIC)
     mean, std = window.get("wave_volume_mean_m2"), window.get("wave_volume_std_m2")
     lines += [
         "",
         f"- waves {window.get('first_wave')}-{window.get('last_wave')}: volume per wave "
         f"{_g(mean)} +- {_g(std)} m^2/m (mean +- standard deviation); Q* = {_g(block['q_star'])}"
         f" (waves 2-6: Q* = {_g(short.get('q_star'))})",
-        f"- height at x = 7 m (max - min) within 10 % of H for {within_target(heights)} of "
-        f"waves 2-{len(heights) + 1} ({min(heights):.3f}-{max(heights):.3f} m)"
+        f"- height at x = 7 m (max - min) within 10 % of H in {within_target(heights)} "
+        f"waves (2-{len(heights) + 1}, {min(heights):.3f}-{max(heights):.3f} m)"
         if heights
         else "- no offshore heights",
-        f"- incident height at x = 7 m within 10 % of H for {within_target(incident)} of waves "
-        f"2-20 ({min(incident):.3f}-{max(incident):.3f} m); reflection coefficient "
+        f"- incident height at x = 7 m within 10 % of H in {within_target(incident)} waves "
+        f"(2-20, {min(incident):.3f}-{max(incident):.3f} m); reflection coefficient "
         f"{_spread(window_values(waves, 'offshore_reflection'))}"
         if incident
         else "- no offshore array: no incident/reflected split",
+        f"- incident first harmonic at x = 7 m (2 a1) within 10 % of H in "
+        f"{within_target(first)} waves (2-20, {min(first):.3f}-{max(first):.3f} m)"
+        if first
+        else "- no first-harmonic heights (run analysed before they were reported)",
         _paddle_line(path, summary),
         f"- draining basin: {balance.get('drained_particles', 0)} particles, "
         f"{balance.get('drained_volume_m2', 0.0):.3f} m^2/m removed, "
@@ -290,8 +299,9 @@ def window_table(kept: Path = KEPT) -> list[str]:
     lines = [
         "| case | dx (m) | particles | wall time (s) | commit | Q*, waves 2-20 | Q*, waves 2-6 "
         "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H (max - min) | "
-        "incident heights at x = 7 m within 10 % of H | level fall (m) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "incident heights at x = 7 m within 10 % of H | incident first harmonic (2 a1) within "
+        "10 % of H | level fall (m) | status |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path in kept_runs(kept):
         summary, block, short = analysed(path)
@@ -301,6 +311,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
         window = block.get("window") or {}
         heights = window_values(block["waves"], "offshore_height_m")
         incident = window_values(block["waves"], "offshore_incident_height_m")
+        first = window_values(block["waves"], FIRST_HARMONIC)
         spread = (
             f"{_g(window.get('wave_volume_mean_m2'))} +- {_g(window.get('wave_volume_std_m2'))}"
         )
@@ -310,6 +321,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
             f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
             f"{spread} | {within_target(heights)} | "
             f"{within_target(incident) if incident else '-'} | "
+            f"{within_target(first) if first else '-'} | "
             f"{_fall(summary['balance']):.3f} | "
             f"{summary['status']} |"
         )

@@ -312,7 +312,8 @@ class Overtopping(Section):
         description="Gauges that, with the `offshore` gauge, form an array over which each "
         "wave at the offshore gauge is split into incident and reflected waves (regular "
         "waves; least squares at the wave's frequency): summary.json's per-wave "
-        "offshore_incident_height_m and offshore_reflection. Default: none, no split.",
+        "offshore_incident_height_m, offshore_incident_first_harmonic_height_m and "
+        "offshore_reflection. Default: none, no split.",
     )
 
     @model_validator(mode="after")

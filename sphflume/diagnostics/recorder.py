@@ -268,7 +268,8 @@ def overtopping_block(
 def _per_wave(setup, t, volume, starts, offshore, wave_height, period) -> list[dict[str, Any]]:
     """Each wave counted at the structure: its times, its overtopped volume, and the height of
     the wave of the same number at the offshore gauge (max - min: incident and reflected waves
-    together); with an incident array, that wave's incident height and reflection there."""
+    together); with an incident array, that wave's incident height (crest to trough, and twice
+    its first harmonic's amplitude) and reflection there."""
     heights, splits = [], []
     if offshore:
         t_gauge, eta = offshore
@@ -292,6 +293,9 @@ def _per_wave(setup, t, volume, starts, offshore, wave_height, period) -> list[d
         if splits:
             split = splits[n - 1] if n <= len(splits) else None
             rows[-1]["offshore_incident_height_m"] = split and split.incident_height
+            rows[-1]["offshore_incident_first_harmonic_height_m"] = (
+                split and split.incident_first_harmonic_height
+            )
             rows[-1]["offshore_reflection"] = split and split.reflection
     return rows
 

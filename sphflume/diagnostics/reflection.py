@@ -58,6 +58,11 @@ class RegularSplit:
     t_start: float
     incident_height: float  # crest to trough of the incident wave as fitted [m]
     reflected_height: float  # [m]
+    # twice the incident first harmonic's amplitude [m]: what linear wavemaker theory's H is
+    # of a generated wave; the higher harmonics, which the crest-to-trough height includes,
+    # are partly bound (Stokes) and partly free (the structure's reflected harmonics
+    # re-reflected by the paddle, whose absorber is tuned to the first harmonic)
+    incident_first_harmonic_height: float = math.nan
 
     @property
     def reflection(self) -> float:
@@ -135,7 +140,8 @@ def split_regular(
             values.append(window[j])
         solution, *_ = np.linalg.lstsq(np.vstack(rows), np.concatenate(values), rcond=None)
         incident, reflected = _rebuilt_heights(solution[: 4 * harmonics], orders)
-        splits.append(RegularSplit(float(start), incident, reflected))
+        first = 2.0 * math.hypot(solution[0], solution[1])
+        splits.append(RegularSplit(float(start), incident, reflected, first))
     return splits
 
 

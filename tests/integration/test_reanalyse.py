@@ -204,6 +204,7 @@ def test_each_wave_is_split_into_incident_and_reflected_over_the_incident_array(
     assert len(split) >= 5
     for wave in split:
         assert wave["offshore_incident_height_m"] == pytest.approx(0.9, rel=0.01)
+        assert wave["offshore_incident_first_harmonic_height_m"] == pytest.approx(0.9, rel=0.01)
         assert wave["offshore_reflection"] == pytest.approx(1 / 3, rel=0.02)
 
 

@@ -110,6 +110,8 @@ def test_bound_harmonics_travel_with_their_wave_and_the_height_is_crest_to_troug
     (split,) = split_regular(t, eta, geometry, T, [T], harmonics=3)
     assert split.incident_height == pytest.approx(crest_trough_in, rel=1e-4)
     assert split.reflected_height == pytest.approx(crest_trough_re, rel=1e-4)
+    assert split.incident_first_harmonic_height == pytest.approx(0.9, rel=1e-4)
+    assert first.incident_first_harmonic_height == first.incident_height
 
 
 def test_higher_harmonics_are_fitted_only_beyond_second_order_stokes() -> None:
