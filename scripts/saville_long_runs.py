@@ -92,7 +92,7 @@ def run(spec: tuple[int, float], threads: int) -> str:
         command.append("--resume")
     log = OUT / f"{out.name}{'.resumed' if resumed else ''}.log"
     code = run_recorded(command, out, log, ROOT, keep_record=resumed)
-    if (out / "summary.json").exists():
+    if _finished(out):
         keep(out)
     return f"{out.name}: exit {code}"
 
@@ -104,6 +104,15 @@ def gauges_setting(case: Path) -> str:
     own = tomllib.loads(case.read_text(encoding="utf-8"))["gauges"]
     gauges = [(g["name"], g["x"]) for g in own]
     return gauges_override(gauges + list(zip(ARRAY_NAMES, ARRAY_X, strict=True)))
+
+
+def _finished(out: Path) -> bool:
+    """Whether the run ended (completed, or stopped by the stability monitor) rather than
+    being interrupted: an interrupted run is resumed, not kept."""
+    summary = out / "summary.json"
+    if not summary.exists():
+        return False
+    return json.loads(summary.read_text(encoding="utf-8")).get("status") != "interrupted"
 
 
 def keep(out: Path) -> None:
