@@ -78,7 +78,7 @@ def folder(config: int, dx: float) -> Path:
 def run(spec: tuple[int, float], threads: int) -> str:
     config, dx = spec
     out = folder(config, dx)
-    if (out / "summary.json").exists():
+    if _finished(out):
         return f"{out.name}: done earlier"
     case = ROOT / "cases" / "saville" / f"config{config}.toml"
     command = [sys.executable, "-m", "sphflume", "run", str(case), "--out", str(out)]
