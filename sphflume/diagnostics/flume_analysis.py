@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from sphflume.diagnostics.overtopping import wave_starts
+from sphflume.diagnostics.overtopping import gauge_wave_heights
 
 FLUID = 0
 
@@ -34,14 +34,9 @@ def period_heights(t: np.ndarray, eta: np.ndarray, period: float, periods: range
 
 def wave_heights(t: np.ndarray, eta: np.ndarray, wave_height: float, period: float) -> list[float]:
     """Height (max - min of eta) of each wave passing a gauge, wave n running from its start
-    to the next one's (starts as the overtopping window counts them, at any gauge)."""
-    starts = wave_starts(t, eta, wave_height, period)
-    ends = [*starts[1:], starts[-1] + period] if starts else []
-    heights = []
-    for start, end in zip(starts, ends, strict=True):
-        inside = (t >= start) & (t < end) & np.isfinite(eta)
-        heights.append(float(np.ptp(eta[inside])) if inside.any() else math.nan)
-    return heights
+    to the next one's (starts as the overtopping window counts them, at any gauge), the last
+    however little of it was sampled."""
+    return gauge_wave_heights(t, eta, wave_height, period, partial_last=True)
 
 
 def weggel_breaker_depth(height: float, period: float, slope: float, g: float = 9.81) -> float:

@@ -205,16 +205,22 @@ def per_wave_volumes(
 
 
 def gauge_wave_heights(
-    t: np.ndarray, eta: np.ndarray, wave_height: float, period: float
+    t: np.ndarray,
+    eta: np.ndarray,
+    wave_height: float,
+    period: float,
+    *,
+    partial_last: bool = False,
 ) -> list[float]:
     """Height (max - min of eta) of each wave at a gauge, wave n from its n-th start
-    (:func:`wave_starts`) to the next; the last only if a period of it was sampled."""
+    (:func:`wave_starts`) to the next; the last one period long, and only if a period of it
+    was sampled unless ``partial_last``."""
     starts = wave_starts(t, eta, wave_height, period)
     ends = starts[1:]
-    if starts and t[-1] - starts[-1] >= period:
+    if starts and (partial_last or t[-1] - starts[-1] >= period):
         ends.append(starts[-1] + period)
     heights = []
     for a, b in zip(starts, ends, strict=False):
         inside = (t >= a) & (t < b) & np.isfinite(eta)
-        heights.append(float(eta[inside].max() - eta[inside].min()) if inside.any() else math.nan)
+        heights.append(float(np.ptp(eta[inside])) if inside.any() else math.nan)
     return heights
