@@ -109,10 +109,10 @@ def gauges_setting(case: Path) -> str:
 def _finished(out: Path) -> bool:
     """Whether the run ended (completed, or stopped by the stability monitor) rather than
     being interrupted: an interrupted run is resumed, not kept."""
-    summary = out / "summary.json"
-    if not summary.exists():
-        return False
-    return json.loads(summary.read_text(encoding="utf-8")).get("status") != "interrupted"
+    from sphflume.batch import read_summary
+
+    summary = read_summary(out)
+    return summary is not None and summary.get("status") != "interrupted"
 
 
 def keep(out: Path) -> None:
