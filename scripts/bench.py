@@ -6,7 +6,8 @@ viscosity 0.05, dynamic walls, CFL 0.2) at about 5 k, 20 k and 80 k particles (o
 ``numerics.particle_spacing`` changes: a/34, a/82, a/180 with a = 0.05715 m the column width),
 with the predictor-corrector (two force evaluations per step) and the leapfrog (one); and
 Saville's configuration 1 (cases/saville/config1.toml) at dx = 0.05 m (23 k particles) as
-shipped (laminar + SPS, Shepard filter) with either integrator.
+shipped (laminar + SPS, Shepard filter) but with the paddle that does not absorb (the speed
+issue's scene, from before absorption became the default), with either integrator.
 
 Each (scene, threads, load) runs in a subprocess of its own with NUMBA_NUM_THREADS set, since
 numba fixes its thread pool when it starts. There the scene is compiled (or loaded from numba's
@@ -65,13 +66,18 @@ def _dam_break(n_across: int, label: str, extra: tuple[str, ...] = ()) -> Scene:
 
 
 SAVILLE = "cases/saville/config1.toml"
+# the speed issue's scene, as its targets were set: the paddle without absorption (on by
+# default since; it adds a gauge reading per step, README)
+REFLECTING = ('wavemaker.absorption="none"',)
 SCENES = {
     "dam5k": _dam_break(34, "5k"),
     "dam20k": _dam_break(82, "20k"),
     "dam20k_leapfrog": _dam_break(82, "20k", LEAPFROG),
     "dam80k": _dam_break(180, "80k"),
-    "saville20k": Scene("Saville config 1 (dx = 0.05 m, predictor-corrector)", SAVILLE),
-    "saville20k_leapfrog": Scene("Saville config 1 (dx = 0.05 m, leapfrog)", SAVILLE, LEAPFROG),
+    "saville20k": Scene("Saville config 1 (dx = 0.05 m, predictor-corrector)", SAVILLE, REFLECTING),
+    "saville20k_leapfrog": Scene(
+        "Saville config 1 (dx = 0.05 m, leapfrog)", SAVILLE, (*LEAPFROG, *REFLECTING)
+    ),
 }
 QUICK_SCENES = ("dam5k", "saville20k_leapfrog")
 LOADS = ("quiet", "busy")

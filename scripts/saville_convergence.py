@@ -63,6 +63,9 @@ DEFAULT_DX = "0.1,0.075,0.05"
 DEFAULT_OUT = ROOT / "runs" / "saville_convergence"
 DEFAULT_PAGE = ROOT / "cases" / "saville" / "VALIDATION.md"
 DEFAULT_RESULTS = ROOT / "cases" / "saville" / "results"
+# the study is of the seed paper's paddle, which does not absorb (its runs were made before
+# absorption became the default; the 20-wave table has the absorbing paddle)
+STUDY_SETTINGS = ('wavemaker.absorption="none"',)
 # the conclusion of the comparison with DualSPHysics (scripts/saville_diagnosis_page.py)
 DIAGNOSIS_CONCLUSION = ROOT / "cases" / "saville" / "diagnosis" / "conclusion.md"
 
@@ -573,10 +576,15 @@ def selected_configs(args: argparse.Namespace) -> list[Path]:
     return [CONFIGS[k - 1] for k in args.configs]
 
 
+def study_overrides(args: argparse.Namespace) -> list[str]:
+    """The study's own settings, then the invocation's ``--set``."""
+    return [*STUDY_SETTINGS, *(args.set or [])]
+
+
 def batch_command(args: argparse.Namespace) -> list[str]:
     command = ["sphflume", "batch", *(_shown(path) for path in selected_configs(args))]
     command += ["--sweep", f"numerics.particle_spacing={args.dx}", "--out", _shown(args.out)]
-    for override in args.set or []:
+    for override in study_overrides(args):
         command += ["--set", override]
     for name in ("jobs", "threads", "scheduler"):
         if getattr(args, name) is not None:
@@ -623,7 +631,7 @@ def run_study(args: argparse.Namespace, command: str) -> int:
         jobs = batch.plan(
             selected_configs(args),
             args.out,
-            overrides=args.set or [],
+            overrides=study_overrides(args),
             sweeps=[f"numerics.particle_spacing={args.dx}"],
         )
     except Exception:  # invalid: `sphflume batch` below says why, and exits 2
@@ -659,7 +667,10 @@ def table_from_folders(args: argparse.Namespace) -> list[dict[str, Any]]:
     made by separate batch invocations, some still going or interrupted); written as the
     folder's batch.csv and batch.md."""
     jobs = batch.plan(
-        CONFIGS, args.out, overrides=args.set or [], sweeps=[f"numerics.particle_spacing={args.dx}"]
+        CONFIGS,
+        args.out,
+        overrides=study_overrides(args),
+        sweeps=[f"numerics.particle_spacing={args.dx}"],
     )
     outcomes = [_outcome(batch.read_summary(job.folder)) for job in jobs]
     table = batch.rows(jobs, outcomes)

@@ -46,7 +46,7 @@ from validation_runs import (  # noqa: E402
 )
 
 from sphflume.build import absorption_offset_limit, build_setup  # noqa: E402
-from sphflume.case.io import validate_case  # noqa: E402
+from sphflume.case.io import validate_saved_case  # noqa: E402
 from sphflume.checkpoint import CHECKPOINT  # noqa: E402
 from sphflume.diagnostics.reanalysis import overtopping_of  # noqa: E402
 
@@ -254,7 +254,9 @@ def _paddle_line(path: Path, summary: dict) -> str:
 def offset_limit(path: Path, summary: dict) -> float:
     """The absorbing paddle's largest offset from its target motion in a kept run [m]."""
     source = str(path / "summary.json")
-    return absorption_offset_limit(build_setup(validate_case(summary["inputs"], source), source))
+    return absorption_offset_limit(
+        build_setup(validate_saved_case(summary["inputs"], source), source)
+    )
 
 
 def _fall(balance: dict) -> float:

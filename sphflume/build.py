@@ -334,6 +334,7 @@ def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Prob
             allowed = (
                 f"smaller: the paddle would move {travel - 2.0 * h:.4g} m forward, into the "
                 f"bed slope that starts {flat:.4g} m from it (allow h = {h:.3g} m of clearance)"
+                f"{_room_note(case)}"
             )
             problems.append(Problem(f"wavemaker.{key}", getattr(wavemaker, key), allowed))
         if not travel - 2.0 * h < length:
@@ -443,6 +444,17 @@ ABSORPTION_ROOM = 1.0
 def absorption_room(case: Case) -> float:
     """The absorbing paddle's room beyond its target motion, in target excursions."""
     return ABSORPTION_ROOM if getattr(case.wavemaker, "absorption", "none") == "active" else 0.0
+
+
+def _room_note(case: Case) -> str:
+    """What of a paddle's travel is the absorbing paddle's room, for a refusal's message."""
+    room = absorption_room(case)
+    if room == 0.0:
+        return ""
+    return (
+        f"; {room / (1.0 + room):.0%} of that is the room an absorbing paddle keeps beyond its "
+        'target motion (wavemaker.absorption = "none" needs none)'
+    )
 
 
 def absorption_offset_limit(setup: Setup) -> float:

@@ -125,10 +125,10 @@ def incompatible_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]
 def _as_read_now(case: dict[str, Any]) -> dict[str, Any]:
     """The case dict with the present schema's defaults filled in (as it is, if it no longer
     validates: then its keys themselves are the difference)."""
-    from sphflume.case.io import CaseError, case_to_dict, validate_case
+    from sphflume.case.io import CaseError, case_to_dict, validate_saved_case
 
     try:
-        return json.loads(json.dumps(case_to_dict(validate_case(case))))
+        return json.loads(json.dumps(case_to_dict(validate_saved_case(case))))
     except CaseError:
         return case
 

@@ -88,6 +88,25 @@ def validate_case(data: Mapping[str, Any], source: str = "<case>") -> Case:
         raise CaseError(source, problems) from None
 
 
+def validate_saved_case(data: Mapping[str, Any], source: str = "<case>") -> Case:
+    """Validate a case as a run saved it (a checkpoint's, a summary's inputs): a key whose
+    default has changed since takes the value it had then where the saved case lacks it.
+    :func:`case_to_dict` writes every key, so a saved case lacks one only if it was saved
+    before the key existed, when it ran with the former default."""
+    return validate_case(with_former_defaults(data), source)
+
+
+def with_former_defaults(data: Mapping[str, Any]) -> dict[str, Any]:
+    """``data`` with the defaults a saved case ran with where it lacks their keys: a piston
+    saved before ``wavemaker.absorption`` existed did not absorb (the default became
+    "active" after the absorber was validated)."""
+    filled = dict(data)
+    wavemaker = data.get("wavemaker")
+    if isinstance(wavemaker, Mapping) and wavemaker.get("kind") == "piston":
+        filled["wavemaker"] = {"absorption": "none", **wavemaker}
+    return filled
+
+
 def case_to_dict(case: Case) -> dict[str, Any]:
     """The case as plain TOML-ready data (fields left at None are omitted)."""
     return case.model_dump(mode="json", exclude_none=True)

@@ -266,11 +266,13 @@ class PistonWavemaker(_PaddleWaves):
         "more).",
     )
     absorption: Literal["none", "active"] = Field(
-        "none",
-        description='"active": the paddle also absorbs the waves that come back to it, its '
-        "velocity corrected by -G (eta_measured - eta_target) from the free surface measured "
-        "in front of it (Schaffer & Klopman 2000; G = omega / (H/S), sqrt(g/d) in shallow "
-        "water; see README). Default off: not yet validated to the issue's criteria.",
+        "active",
+        description='"active" (the default): the paddle also absorbs the waves that come back '
+        "to it, its velocity corrected by -G (eta_measured - eta_target) from the free surface "
+        "measured in front of it (Schaffer & Klopman 2000; G = omega / (H/S), sqrt(g/d) in "
+        'shallow water; see README). "none": the paddle follows its target motion and '
+        "reflects what comes back (the seed paper's paddle). A run saved before this default "
+        'changed, without the key, ran with "none".',
     )
 
     @model_validator(mode="after")

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from sphflume import __version__
 from sphflume.build import build_setup, incident_array
-from sphflume.case.io import CaseError, validate_case
+from sphflume.case.io import CaseError, validate_saved_case
 from sphflume.diagnostics.recorder import gauge_columns, overtopping_block
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
@@ -74,7 +74,7 @@ def overtopping_of(
     summary = _read_summary(folder) if summary is None else summary
     source = str(folder / "summary.json")
     try:
-        setup = build_setup(validate_case(summary["inputs"], source), source)
+        setup = build_setup(validate_saved_case(summary["inputs"], source), source)
     except (KeyError, CaseError) as error:
         raise ReanalysisError(f"{source}: no valid case inputs ({error})") from None
     line_path = folder / "overtopping.csv"

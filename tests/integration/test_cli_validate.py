@@ -269,11 +269,15 @@ def test_waves_are_described_and_unlikely_ones_warned_of() -> None:
     assert any("Ursell number H L^2/d^3 = 20.2" in fact for fact in info["facts"])
     assert any("S = 1.249 m" in fact for fact in info["facts"])
     assert [w.split(" is ")[0] for w in info["warnings"]] == ["H/d = 0.33"]
-    code, stdout, stderr = validate(str(SAVILLE1), "--set", "wavemaker.period=12")
+    # these strokes leave the flat bed no room for an absorbing paddle's offset
+    reflecting = ("--set", 'wavemaker.absorption="none"')
+    code, stdout, stderr = validate(str(SAVILLE1), "--set", "wavemaker.period=12", *reflecting)
     assert code == 0 and "wave at the paddle" in stdout
     assert "warning: Ursell number" in stderr and "cnoidal" in stderr
-    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.wave_height=2.0")
+    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.wave_height=2.0", *reflecting)
     assert code == 0 and "of Miche's breaking steepness at the paddle" in stderr
+    code, _, stderr = validate(str(SAVILLE1), "--set", "wavemaker.wave_height=2.0")
+    assert code == EXIT_INVALID and "room an absorbing paddle keeps" in stderr
     tank = validate_json(str(CASES / "hydrostatic_tank.toml"))
     assert tank["waves"] is None
 

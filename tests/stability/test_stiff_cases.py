@@ -54,11 +54,14 @@ def test_tall_dam_break_impacting_a_wall(tmp_path) -> None:
 
 def test_steep_wave_on_the_1_to_3_slope(tmp_path, cases_dir) -> None:
     """Saville config 1 with H = 2 m at T = 4.73 s in 3 m of water: H/L = 0.085, near the
-    breaking limit 0.142 tanh(kd) = 0.09; it breaks on the beach and the 1:3 structure."""
+    breaking limit 0.142 tanh(kd) = 0.09; it breaks on the beach and the 1:3 structure. The
+    paddle does not absorb: an absorbing one's room (one more excursion forward) would reach
+    the beach at this stroke."""
     summary = run(
         cases_dir / "saville" / "config1.toml",
         tmp_path,
         "wavemaker.wave_height=2.0",
+        'wavemaker.absorption="none"',
         "numerics.particle_spacing=0.25",
         "run.duration=12.0",
     )
@@ -88,4 +91,5 @@ def test_paddle_stroke_longer_than_the_flat_bed_is_refused(tmp_path, cases_dir) 
     result = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert result.returncode == 2
     assert "wavemaker.stroke = 5.0" in result.stderr and "bed slope" in result.stderr
+    assert "absorbing paddle" in result.stderr  # half of the travel is its room
     assert "Traceback" not in result.stderr

@@ -165,6 +165,8 @@ def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
         "numerics.particle_spacing=0.1,0.05",
         "--out",
         str(tmp_path),
+        "--set",
+        'wavemaker.absorption="none"',
         "--jobs",
         "2",
     ]
@@ -227,7 +229,8 @@ def run_folder(study, out: Path, config: int, summary: dict) -> Path:
     folder.mkdir(parents=True)
     (folder / "particles.pvd").write_text("<VTKFile/>")
     (folder / "overtopping.csv").write_text("t,volume\n0,0\n")
-    case = read_case(study.CONFIGS[config - 1], ["numerics.particle_spacing=0.1"])
+    overrides = ["numerics.particle_spacing=0.1", *study.STUDY_SETTINGS]
+    case = read_case(study.CONFIGS[config - 1], overrides)
     summary |= {"inputs": to_jsonable(case_to_dict(case)), "particle_spacing_m": 0.1}
     (folder / "summary.json").write_text(json.dumps(summary))
     return folder
@@ -273,7 +276,10 @@ def test_kept_results_carry_the_study_to_a_fresh_checkout(study, tmp_path) -> No
     # a fresh checkout: the batch folder is gone, the kept results are in git
     assert study.restore_results(results, fresh) == ["saville_config1_particle_spacing-0.1"]
     jobs = batch.plan(
-        [Path(study.CONFIGS[k]) for k in (0, 1)], fresh, sweeps=["numerics.particle_spacing=0.1"]
+        [Path(study.CONFIGS[k]) for k in (0, 1)],
+        fresh,
+        overrides=study.STUDY_SETTINGS,
+        sweeps=["numerics.particle_spacing=0.1"],
     )
     assert [job.action for job in jobs] == ["skip", "run"]  # config1 is not run again
     assert json.loads((fresh / study.STUDY_FILE).read_text())["runs"] == [record]

@@ -278,11 +278,28 @@ def test_a_key_added_since_a_run_was_saved_is_no_difference_at_its_default(cases
 
     given = case_to_dict(read_case(cases_dir / "saville" / "config1.toml"))
     saved = json.loads(json.dumps(given))
-    del saved["flume"]["shape"]["basin_drains"], saved["wavemaker"]["absorption"]
-    del saved["output"]["checkpoint_wall_interval"]
+    del saved["flume"]["shape"]["basin_drains"], saved["output"]["checkpoint_wall_interval"]
     assert incompatible_keys(saved, given) == []
     saved["flume"]["shape"]["basin_drains"] = True
     assert incompatible_keys(saved, given) == ["flume.shape.basin_drains"]
+
+
+def test_a_run_saved_before_absorption_was_the_default_did_not_absorb(cases_dir) -> None:
+    """A piston saved without wavemaker.absorption (before it existed) ran without absorbing:
+    it is that case, not today's default, and a resume with today's file is refused."""
+    from sphflume.case.io import case_to_dict, read_case, validate_saved_case
+
+    given = case_to_dict(read_case(cases_dir / "saville" / "config1.toml"))
+    assert given["wavemaker"]["absorption"] == "active"  # the default
+    saved = json.loads(json.dumps(given))
+    del saved["wavemaker"]["absorption"]
+    assert validate_saved_case(saved).wavemaker.absorption == "none"
+    assert incompatible_keys(saved, given) == ["wavemaker.absorption"]
+    off = case_to_dict(read_case(cases_dir / "saville" / "config1.toml", OFF))
+    assert incompatible_keys(saved, off) == []
+
+
+OFF = ['wavemaker.absorption="none"']
 
 
 def test_a_draining_basin_removes_and_counts_the_water_in_it(cases_dir) -> None:
