@@ -15,13 +15,14 @@ import numpy as np
 
 from sphflume.case import limits, schema
 from sphflume.case.io import CaseError, Problem
-from sphflume.case.schema import Case, DynamicWalls, NoWavemaker
+from sphflume.case.schema import Case, DynamicWalls, NoWavemaker, SpectrumPistonWavemaker
 from sphflume.geometry.lattice import Lattice, build_lattice
 from sphflume.geometry.profile import FlumeProfile, make_profile
 from sphflume.physics import density as density_terms
 from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
+from sphflume.sea_state import SpectrumPistonMotion, components_for, sea_components
 from sphflume.sph.kernels import make_kernel
 from sphflume.sph.rates import Particles, Physics
 from sphflume.wavemaker import (
@@ -110,7 +111,23 @@ class Setup:
         if waves is None:
             return None
         facts, warnings = limits.notes(waves)
+        if isinstance(self.motion, SpectrumPistonMotion):
+            facts.insert(0, _sea_fact(self.case.wavemaker, self.motion))
+        from sphflume.diagnostics.wave_analysis import array_warnings  # it imports build
+
+        for analysis in self.case.wave_analysis:
+            warnings += array_warnings(self, analysis)
         return {"facts": facts, "warnings": warnings}
+
+
+def _sea_fact(sea: SpectrumPistonWavemaker, motion: SpectrumPistonMotion) -> str:
+    components = motion.components
+    return (
+        f"an irregular sea: JONSWAP gamma = {sea.gamma:g}, {components.frequency.size} "
+        f"components over {sea.frequency_range[0]:g}-{sea.frequency_range[1]:g} fp, seed "
+        f"{sea.seed}, repeating after {components.repeat_time:.4g} s; the figures below "
+        "are of Hm0 and Tp as a regular wave (the highest waves are up to about 2 Hm0)"
+    )
 
 
 def build_setup(case: Case, source: str = "<case>") -> Setup:
@@ -234,6 +251,7 @@ def _geometry_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[
         elif not profile.x_start < line < profile.x_end:
             problems.append(Problem("overtopping.x", line, inside))
         problems += _incident_array_problems(case)
+    problems += _wave_analysis_problems(case)
     waves = _wave_problems(case, profile)
     if waves:  # the paddle motion of such a wave means nothing: no size checks on it
         return problems + waves
@@ -259,6 +277,21 @@ def _incident_array_problems(case: Case) -> list[Problem]:
     return []
 
 
+def _wave_analysis_problems(case: Case) -> list[Problem]:
+    """Each analysis names gauges of the case, each once."""
+    known = sorted(gauge.name for gauge in case.gauges)
+    problems = []
+    for k, analysis in enumerate(case.wave_analysis):
+        key, names = f"wave_analysis.{k}.gauges", analysis.gauges
+        unknown = [name for name in names if name not in known]
+        if unknown:
+            allowed = f"names of gauges of the case ({known}); not {unknown}"
+            problems.append(Problem(key, names, allowed))
+        elif len(set(names)) < len(names):
+            problems.append(Problem(key, names, "each gauge once"))
+    return problems
+
+
 def incident_array(case: Case) -> tuple[str, ...]:
     """The gauges of the incident/reflected split, the offshore one first; () without one."""
     names = case.overtopping.incident_gauges if case.overtopping else []
@@ -281,7 +314,7 @@ def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None
     stroke = getattr(wavemaker, "stroke", None)
     if wavemaker.wave_height is not None:
         height = wavemaker.wave_height
-        if wavemaker.kind == "piston":
+        if wavemaker.kind in ("piston", "piston_spectrum"):  # a sea's: the peak's stroke
             stroke = height / height_over_stroke
     else:
         height = stroke * height_over_stroke
@@ -421,6 +454,8 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
     if isinstance(wavemaker, NoWavemaker):
         return NoMotion()
     depth = profile.water_depth_at(profile.x_start)
+    if wavemaker.kind == "piston_spectrum":
+        return _spectrum_motion(case, depth)
     return make_motion(
         wavemaker.kind,
         stroke=getattr(wavemaker, "stroke", None),
@@ -434,6 +469,28 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
             if wavemaker.kind == "piston"
             else {}
         ),
+    )
+
+
+def _spectrum_motion(case: Case, depth: float) -> SpectrumPistonMotion:
+    sea = case.wavemaker
+    count = sea.components or components_for(
+        case.run.duration, sea.peak_period, sea.frequency_range
+    )
+    components = sea_components(
+        sea.significant_wave_height,
+        sea.peak_period,
+        sea.gamma,
+        sea.frequency_range,
+        count,
+        sea.seed,
+    )
+    return SpectrumPistonMotion(
+        components,
+        depth=depth,
+        ramp_time=sea.ramp_periods * sea.peak_period,
+        period=sea.peak_period,
+        g=case.fluid.gravity,
     )
 
 

@@ -654,10 +654,11 @@ def reanalyse(
         ),
     ] = None,
 ) -> None:
-    """Recompute summary.json's overtopping window, Q* and per-wave volumes from the run's CSV
-    series with this version's analysis (no rerun); the previous values are kept in the
-    summary."""
+    """Recompute summary.json's overtopping window, Q* and per-wave volumes, and its
+    wave_analysis block, from the run's CSV series with this version's analysis (no rerun);
+    the previous overtopping values are kept in the summary."""
     from sphflume.diagnostics import reanalysis
+    from sphflume.diagnostics.wave_analysis import wave_analysis_line
 
     window = _wave_window(waves) if waves is not None else None
     failed = False
@@ -673,13 +674,15 @@ def reanalyse(
             err.print(f"error: {error}", markup=False, highlight=False, soft_wrap=True)
             failed = True
             continue
-        out.print(
-            f"{run_dir}: Q* {_q_text(result.previous_q_star)} -> {_q_text(result.q_star)}, "
-            f"window {_window_text(result.previous_window)} -> {_window_text(result.window)}",
-            markup=False,
-            highlight=False,
-            soft_wrap=True,
-        )
+        lines = [f"{run_dir}: {wave_analysis_line(e)}" for e in result.wave_analysis or ()]
+        if result.overtopping:
+            lines.insert(
+                0,
+                f"{run_dir}: Q* {_q_text(result.previous_q_star)} -> {_q_text(result.q_star)}, "
+                f"window {_window_text(result.previous_window)} -> {_window_text(result.window)}",
+            )
+        for line in lines:
+            out.print(line, markup=False, highlight=False, soft_wrap=True)
         if result.warning:
             err.print(
                 f"warning: {run_dir}: {result.warning}",

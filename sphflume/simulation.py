@@ -42,6 +42,7 @@ from sphflume.checkpoint import (
 from sphflume.compile_cache import NotCached, compiling_refused
 from sphflume.diagnostics.probes import WaveGauges
 from sphflume.diagnostics.recorder import Recorder
+from sphflume.diagnostics.wave_analysis import wave_analysis_block, wave_analysis_line
 from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED
 from sphflume.output.paraview_state import write_paraview_state
 from sphflume.output.progress_log import progress_log
@@ -875,6 +876,7 @@ def _summary(
         "resume": {"resumes": sim.resumes, "resumed_from_s": sim.resumed_from},
         "snapshots": len(sim.snapshots.entries),
         "overtopping": sim.recorder.summary(),
+        "wave_analysis": wave_analysis_block(setup, sim.recorder.gauge_series),
         "series": sim.recorder.series_block(),
         "case_file": setup.source,
         "inputs": setup.case.model_dump(mode="json", exclude_none=True),
@@ -908,6 +910,8 @@ def _print_summary(console: Console, data: dict[str, Any]) -> None:
     overtopping = data.get("overtopping")
     if overtopping:
         console.print(_overtopping_line(overtopping), highlight=False)
+    for entry in data.get("wave_analysis") or ():
+        console.print(wave_analysis_line(entry), highlight=False)
 
 
 def _overtopping_line(block: dict[str, Any]) -> str:

@@ -287,8 +287,66 @@ class FlexiblePistonWavemaker(_PaddleWaves):
     wave_height: PositiveFloat = Field(description="Target wave height H (m).")
 
 
+class SpectrumPistonWavemaker(Section):
+    """A piston making an irregular sea from a JONSWAP spectrum (sphflume.sea_state)."""
+
+    kind: Literal["piston_spectrum"]
+    spectrum: Literal["jonswap"] = Field(
+        "jonswap", description='The spectrum\'s shape: "jonswap" (gamma = 1: Pierson-Moskowitz).'
+    )
+    significant_wave_height: PositiveFloat = Field(
+        description="Target spectral significant wave height Hm0 = 4 sqrt(m0) (m)."
+    )
+    peak_period: PositiveFloat = Field(description="Target peak period Tp (s).")
+    gamma: Real = Field(3.3, ge=1.0, le=20.0, description="Peak enhancement factor.")
+    frequency_range: tuple[PositiveFloat, PositiveFloat] = Field(
+        (0.5, 3.0),
+        description="Lowest and highest frequency made, in multiples of the peak frequency "
+        "1/Tp (0 < low < 1 < high); the energy outside is not made (1 % at the default).",
+    )
+    components: int | None = Field(
+        None,
+        ge=10,
+        le=5000,
+        description="Number of frequency components, equally spaced over frequency_range; "
+        "the series repeats after components / ((high - low) / Tp) seconds (default: enough "
+        "not to repeat within run.duration, at least 200, at most 2000).",
+    )
+    seed: int = Field(
+        0, ge=0, description="Seed of the components' random phases: same seed, same sea."
+    )
+    ramp_periods: Real = Field(
+        2.0, ge=0.0, le=20.0, description="Length of the smooth start, in peak periods."
+    )
+    absorption: Literal["none", "active"] = Field(
+        "active",
+        description='"active" (the default): the paddle absorbs the waves that come back to '
+        "it, with the gain and filters of the peak period (a wave of another frequency is "
+        'absorbed in part; see README). "none": it reflects them.',
+    )
+
+    @field_validator("frequency_range")
+    @classmethod
+    def _range_around_the_peak(cls, value: tuple[float, float]) -> tuple[float, float]:
+        low, high = value
+        if not low < 1.0 < high:
+            raise ValueError("low < 1 < high, in multiples of the peak frequency 1/Tp")
+        return value
+
+    @property
+    def period(self) -> float:
+        """The period that sets the ramp, the absorber's filters and the analysis: Tp."""
+        return self.peak_period
+
+    @property
+    def wave_height(self) -> float:
+        """The height wave checks and Q* are of: Hm0."""
+        return self.significant_wave_height
+
+
 Wavemaker = Annotated[
-    NoWavemaker | PistonWavemaker | FlexiblePistonWavemaker, Field(discriminator="kind")
+    NoWavemaker | PistonWavemaker | FlexiblePistonWavemaker | SpectrumPistonWavemaker,
+    Field(discriminator="kind"),
 ]
 
 
@@ -301,6 +359,32 @@ class PressureProbe(Section):
     name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_\-]+$", description="Column name.")
     x: FiniteFloat = Field(description="Probe position x (m).")
     z: FiniteFloat = Field(description="Probe position z (m).")
+
+
+class WaveAnalysis(Section):
+    """Sea-state statistics of gauges over a window, and with two or more gauges the incident
+    and reflected seas at the first (summary.json's ``wave_analysis``)."""
+
+    name: str = Field(min_length=1, pattern=r"^[A-Za-z0-9_\-]+$", description="Its label.")
+    gauges: list[str] = Field(
+        min_length=1,
+        description="Names of gauges of the case: each gets zero-crossing and spectral "
+        "statistics; with two or more, the incident and reflected spectra at the first "
+        "(least squares per frequency: Goda & Suzuki, Mansard & Funke).",
+    )
+    start: NonNegativeFloat | None = Field(
+        None,
+        description="Start of the window (s); default: the ramp and then the time the peak "
+        "period's wave group takes from the paddle to the farthest of the gauges.",
+    )
+    end: PositiveFloat | None = Field(
+        None, description="End of the window (s); default: the run's."
+    )
+    segment_seconds: PositiveFloat | None = Field(
+        None,
+        description="Length of the Welch spectrum's segments (s); default: 20 peak periods "
+        "(the whole window if shorter; 8 half-overlapping segments if that is longer).",
+    )
 
 
 class Overtopping(Section):
@@ -432,6 +516,7 @@ class Case(Section):
     gauges: list[Gauge] = Field(default_factory=list)
     pressure_probes: list[PressureProbe] = Field(default_factory=list)
     overtopping: Overtopping | None = None
+    wave_analysis: list[WaveAnalysis] = Field(default_factory=list)
     output: Output = Field(default_factory=Output)
     stability: Stability = Field(default_factory=Stability)
     run: Run

@@ -1,8 +1,9 @@
-"""Recompute a finished run's overtopping statistics from its CSV series.
+"""Recompute a finished run's overtopping statistics and wave analysis from its CSV series.
 
 The window, Q and Q* of summary.json are derived from ``overtopping.csv`` and the ``toe`` column
-of ``gauges.csv`` when the run ends. When that analysis changes (a better wave count), a run of
-hours need not be repeated: the series hold everything it needs.
+of ``gauges.csv`` when the run ends, and the ``wave_analysis`` block from ``gauges.csv``. When
+that analysis changes (a better wave count), a run of hours need not be repeated: the series
+hold everything it needs.
 """
 
 from __future__ import annotations
@@ -13,9 +14,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphflume import __version__
-from sphflume.build import build_setup, incident_array
+from sphflume.build import Setup, build_setup, incident_array
 from sphflume.case.io import CaseError, validate_saved_case
 from sphflume.diagnostics.recorder import gauge_columns, overtopping_block
+from sphflume.diagnostics.wave_analysis import wave_analysis_block
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
 
@@ -34,16 +36,27 @@ class Reanalysis:
     previous_window: tuple[float | None, float | None]
     window: tuple[float | None, float | None]
     warning: str | None = None
+    wave_analysis: list[dict] | None = None
+    overtopping: bool = True  # False: a run without an overtopping line, waves analysed only
 
 
 def reanalyse(folder: str | Path, waves: tuple[int, int] | None = None) -> Reanalysis:
     """Rewrite ``folder/summary.json``'s overtopping block from the run's series with this
     version's analysis; the previous Q* and window are kept under ``overtopping.reanalysed``.
     ``waves`` = (first, last) sets the window instead of the case's
-    ``overtopping.first_wave`` and ``last_wave``."""
+    ``overtopping.first_wave`` and ``last_wave``. A case with ``[[wave_analysis]]`` gets its
+    ``wave_analysis`` block rewritten too (a case without an overtopping line: that alone)."""
     folder = Path(folder)
     summary = _read_summary(folder)
-    block, t_last = overtopping_of(folder, summary, waves)
+    setup = _setup_of(folder, summary)
+    gauges = _gauges(folder)
+    analysed = wave_analysis_block(setup, gauges) if setup.case.wave_analysis else None
+    if analysed is not None:
+        summary["wave_analysis"] = analysed
+    if analysed is not None and not (folder / "overtopping.csv").exists():
+        write_json(folder / "summary.json", summary)
+        return Reanalysis(folder, None, None, (None, None), (None, None), None, analysed, False)
+    block, t_last = _overtopping(folder, setup, gauges, waves)
     previous = summary.get("overtopping") or {}
     warning = _unfinished(summary, t_last)
     block["reanalysed"] = {
@@ -62,6 +75,7 @@ def reanalyse(folder: str | Path, waves: tuple[int, int] | None = None) -> Reana
         _window(previous),
         _window(block),
         warning,
+        analysed,
     )
 
 
@@ -72,19 +86,33 @@ def overtopping_of(
     ``waves``, else the case's), and the series' last time; nothing is written."""
     folder = Path(folder)
     summary = _read_summary(folder) if summary is None else summary
+    return _overtopping(folder, _setup_of(folder, summary), _gauges(folder), waves)
+
+
+def _setup_of(folder: Path, summary: dict) -> Setup:
     source = str(folder / "summary.json")
     try:
-        setup = build_setup(validate_saved_case(summary["inputs"], source), source)
+        return build_setup(validate_saved_case(summary["inputs"], source), source)
     except (KeyError, CaseError) as error:
         raise ReanalysisError(f"{source}: no valid case inputs ({error})") from None
+
+
+def _gauges(folder: Path) -> CsvSeries | None:
+    path = folder / "gauges.csv"
+    return CsvSeries.load(path) if path.exists() else None
+
+
+def _overtopping(
+    folder: Path, setup: Setup, gauges: CsvSeries | None, waves: tuple[int, int] | None
+) -> tuple[dict, float]:
     line_path = folder / "overtopping.csv"
     if not line_path.exists():
-        raise ReanalysisError(f"{line_path} not found: the case has no overtopping line")
+        raise ReanalysisError(
+            f"{line_path} not found: the case has no overtopping line (and no wave_analysis)"
+        )
     line = CsvSeries.load(line_path).to_array()
     if line.size == 0:
         raise ReanalysisError(f"{line_path} holds no samples")
-    gauges_path = folder / "gauges.csv"
-    gauges = CsvSeries.load(gauges_path) if gauges_path.exists() else None
     toe, offshore = gauge_columns(gauges, incident_array(setup.case))
     return overtopping_block(setup, line, toe, offshore, waves), float(line[-1, 0])
 

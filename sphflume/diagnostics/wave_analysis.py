@@ -1,0 +1,171 @@
+"""The ``wave_analysis`` block of summary.json: sea-state statistics of the case's analysed
+gauges over a window, and the incident and reflected seas of an array.
+
+Each ``[[wave_analysis]]`` entry gets, per gauge, zero up-crossing statistics (H1/3, T1/3,
+Hmax, Tm, the number of waves) and spectral ones (Hm0, Tp, Tm-1,0, Tm0,1, Tm0,2) over a band
+around the target's peak; with two or more gauges the split of the incident and reflected
+spectra at the first gauge (:mod:`sphflume.diagnostics.spectral_split`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from sphflume.build import Setup, wave_numbers
+from sphflume.case.schema import SpectrumPistonWavemaker, WaveAnalysis
+from sphflume.diagnostics.spectral import DEFAULT_SEGMENTS, spectral_statistics, welch_spectrum
+from sphflume.diagnostics.spectral_split import spacing_warnings, split_spectra
+from sphflume.diagnostics.waves import sea_statistics
+from sphflume.output.series import CsvSeries
+from sphflume.wavemaker import wavenumber
+
+# the band of the statistics, in multiples of the target's peak frequency, where the case
+# does not set one (a sea's frequency_range): below it the flume's seiches and set-down, above
+# it the harmonics a nonlinear wave carries in excess of its linear spectrum
+DEFAULT_BAND = (0.5, 3.0)
+# the Welch segments' length where the case does not set it: 20 peak periods (a resolution of
+# fp / 20), or 8 half-overlapping segments of a longer window, or the whole of a shorter one
+SEGMENT_PERIODS = 20.0
+
+
+def wave_analysis_block(setup: Setup, gauges: CsvSeries | None) -> list[dict[str, Any]] | None:
+    """One entry per ``[[wave_analysis]]`` of the case (None for a case without any)."""
+    case = setup.case
+    if not case.wave_analysis or gauges is None or len(gauges) == 0:
+        return None
+    t = gauges.column("t")
+    return [_analyse(setup, analysis, t, gauges) for analysis in case.wave_analysis]
+
+
+def wave_analysis_line(entry: dict[str, Any]) -> str:
+    """One line of an entry for the end of a run: the first gauge's Hm0 and Tp, and the
+    incident sea's with the reflection coefficient where there is a split."""
+    if "error" in entry:
+        return f"wave analysis {entry['name']}: {entry['error']}"
+    first = entry["gauges"][0]
+    spectral = entry["statistics"][first]["spectral"]
+    text = (
+        f"wave analysis {entry['name']} at {first}: Hm0 = {spectral['hm0']:.3g} m, "
+        f"Tp = {spectral['tp']:.3g} s"
+    )
+    split = entry.get("split")
+    if split:
+        incident = split["incident"]
+        text += (
+            f"; incident Hm0 = {incident['hm0']:.3g} m, Tm-1,0 = "
+            f"{incident['tm_minus_1_0']:.3g} s, Kr = {split['reflection_coefficient']:.2f}"
+        )
+    return text
+
+
+def target(setup: Setup) -> dict[str, float] | None:
+    """The sea or wave the wavemaker is asked for."""
+    waves = wave_numbers(setup.case, setup.profile)
+    if waves is None:
+        return None
+    if isinstance(setup.case.wavemaker, SpectrumPistonWavemaker):
+        return {"hm0_m": waves.height, "tp_s": waves.period, "gamma": setup.case.wavemaker.gamma}
+    return {"height_m": waves.height, "period_s": waves.period}
+
+
+def band(setup: Setup) -> tuple[float, float] | None:
+    """The statistics' band [Hz]: a sea's frequency range, else DEFAULT_BAND, around the
+    target's peak; None without a wavemaker (every frequency)."""
+    waves = wave_numbers(setup.case, setup.profile)
+    if waves is None:
+        return None
+    wavemaker = setup.case.wavemaker
+    low, high = getattr(wavemaker, "frequency_range", DEFAULT_BAND)
+    return low / waves.period, high / waves.period
+
+
+def default_start(setup: Setup, x: list[float]) -> float:
+    """The ramp, then the group velocity's travel at the peak period from the paddle to the
+    farthest gauge (at the paddle's depth); 0 without a wavemaker."""
+    waves = wave_numbers(setup.case, setup.profile)
+    if waves is None:
+        return 0.0
+    k = wavenumber(waves.period, waves.depth, setup.case.fluid.gravity)
+    kd = k * waves.depth
+    group_velocity = 0.5 * (1.0 + 2.0 * kd / math.sinh(2.0 * kd)) * waves.wavelength / waves.period
+    travel = (max(x) - setup.profile.x_start) / group_velocity
+    return setup.case.wavemaker.ramp_periods * waves.period + max(travel, 0.0)
+
+
+def segment_seconds(setup: Setup, analysis: WaveAnalysis, window: float) -> float:
+    """The Welch segment's length for a window of ``window`` seconds (SEGMENT_PERIODS)."""
+    if analysis.segment_seconds is not None:
+        return analysis.segment_seconds
+    waves = wave_numbers(setup.case, setup.profile)
+    shortest = window if waves is None else min(window, SEGMENT_PERIODS * waves.period)
+    return max(window * 2.0 / (DEFAULT_SEGMENTS + 1), shortest)
+
+
+def array_depth(setup: Setup, x: list[float]) -> float:
+    """The still-water depth the split takes for the array: the mean over its gauges."""
+    return float(np.mean([setup.profile.water_depth_at(xj) for xj in x]))
+
+
+def array_warnings(setup: Setup, analysis: WaveAnalysis) -> list[str]:
+    """What is wrong with an array's spacing for the target's peak period (validate)."""
+    waves = wave_numbers(setup.case, setup.profile)
+    if waves is None or len(analysis.gauges) < 2:
+        return []
+    x = _positions(setup, analysis)
+    depth = array_depth(setup, x)
+    found = spacing_warnings(x, waves.period, depth, setup.case.fluid.gravity)
+    return [f"wave_analysis {analysis.name!r}: {text}" for text in found]
+
+
+def _positions(setup: Setup, analysis: WaveAnalysis) -> list[float]:
+    where = {gauge.name: gauge.x for gauge in setup.case.gauges}
+    return [where[name] for name in analysis.gauges]
+
+
+def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSeries) -> dict:
+    x = _positions(setup, analysis)
+    t0 = analysis.start if analysis.start is not None else default_start(setup, x)
+    t1 = analysis.end if analysis.end is not None else float(t[-1])
+    entry: dict[str, Any] = {
+        "name": analysis.name,
+        "gauges": list(analysis.gauges),
+        "x_m": x,
+        "window": {"t_start_s": t0, "t_end_s": min(t1, float(t[-1]))},
+        "target": target(setup),
+    }
+    inside = (t >= t0) & (t <= t1)
+    records = np.array([gauges.column(name)[inside] for name in analysis.gauges])
+    frequencies = band(setup)
+    segment = segment_seconds(setup, analysis, float(np.ptp(t[inside])) if inside.any() else 0.0)
+    try:
+        spectra = [welch_spectrum(t[inside], r, segment) for r in records]
+    except ValueError as error:
+        entry["error"] = f"the window [{t0:.4g}, {t1:.4g}] s is too short: {error}"
+        return entry
+    entry["spectrum"] = spectra[0].settings() | {"band_hz": frequencies}
+    entry["statistics"] = {
+        name: {
+            "zero_crossing": sea_statistics(t[inside], record, t0, t1).as_dict(),
+            "spectral": spectral_statistics(spectrum, frequencies).as_dict(),
+        }
+        for name, record, spectrum in zip(analysis.gauges, records, spectra, strict=True)
+    }
+    if len(x) > 1:
+        split = split_spectra(
+            t[inside],
+            records,
+            x,
+            array_depth(setup, x),
+            segment,
+            frequencies,
+            setup.case.fluid.gravity,
+        )
+        entry["split"] = split.summary() | {
+            "at_gauge": analysis.gauges[0],
+            "depth_m": array_depth(setup, x),
+            "spacing_warnings": array_warnings(setup, analysis),
+        }
+    return entry

@@ -1,0 +1,255 @@
+"""Irregular seas: the JONSWAP spectrum, its components, and the piston motion that makes them.
+
+A sea state is a sum of linear components, equally spaced in frequency over a stated range,
+each with the amplitude its share of the spectrum gives and a phase drawn from a seed. The
+piston makes each component with Biesel's first-order transfer at its own frequency, so the
+wave in front of it is the target sea to first order.
+
+Conventions as in :mod:`sphflume.wavemaker`: ``t`` in seconds, displacement positive towards
+the flume; frequencies ``f`` in Hz (the spectrum's own unit, ``S(f)`` in m^2/Hz).
+
+References
+----------
+.. [1] K. Hasselmann et al., "Measurements of wind-wave growth and swell decay during the
+   Joint North Sea Wave Project (JONSWAP)", *Dt. Hydrogr. Z.* A8(12), 1973 (the spectrum's
+   shape; sigma 0.07 below the peak and 0.09 above).
+.. [2] Y. Goda, *Random Seas and Design of Maritime Structures*, 3rd ed., World Scientific,
+   2010, ch. 2 (the spectrum scaled to a given Hm0 and Tp; random-phase synthesis).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sphflume.wavemaker import (
+    G,
+    _like_z,
+    _scalar_ramp,
+    piston_height_to_stroke,
+    wavenumber,
+)
+
+__all__ = [
+    "SeaComponents",
+    "SpectrumPistonMotion",
+    "components_for",
+    "jonswap",
+    "random_phases",
+    "sea_components",
+]
+
+_SIGMA_BELOW, _SIGMA_ABOVE = 0.07, 0.09
+_QUADRATURE_POINTS = 40_001
+_QUADRATURE_RANGE = (0.2, 40.0)  # times fp: the shape is below 1e-100 under 0.2 fp
+_EXCURSION_SAMPLES_PER_PERIOD = 40
+DEFAULT_COMPONENTS = (200, 2000)  # the fewest and the most when the count is not given
+
+
+def _jonswap_shape(f: NDArray[np.float64], fp: float, gamma: float) -> NDArray[np.float64]:
+    """The spectrum's shape, unscaled: f^-5 exp(-5/4 (fp/f)^4) gamma^r."""
+    f = np.asarray(f, dtype=np.float64)
+    shape = np.zeros_like(f)
+    positive = f > 0.0
+    fs = f[positive]
+    sigma = np.where(fs <= fp, _SIGMA_BELOW, _SIGMA_ABOVE)
+    r = np.exp(-((fs - fp) ** 2) / (2.0 * sigma**2 * fp**2))
+    shape[positive] = fs**-5 * np.exp(-1.25 * (fp / fs) ** 4) * gamma**r
+    return shape
+
+
+def _shape_integral(fp: float, gamma: float) -> float:
+    """The shape's integral over f > 0: a fine quadrature and the tail's f^-5 in closed form."""
+    low, high = (fp * s for s in _QUADRATURE_RANGE)
+    f = np.linspace(low, high, _QUADRATURE_POINTS)
+    shape = _jonswap_shape(f, fp, gamma)
+    return float(0.5 * np.sum((shape[1:] + shape[:-1]) * np.diff(f))) + high**-4 / 4.0
+
+
+def jonswap(f: ArrayLike, hm0: float, tp: float, gamma: float = 3.3) -> NDArray[np.float64]:
+    r"""JONSWAP variance density :math:`S(f)` [m^2/Hz], scaled so that :math:`4\sqrt{m_0} = H_{m0}`.
+
+    .. math:: S(f) = \beta\, f^{-5} \exp\!\left[-\tfrac54 (f_p/f)^4\right]
+              \gamma^{\exp[-(f - f_p)^2 / (2\sigma^2 f_p^2)]},
+
+    :math:`f_p = 1/T_p`, :math:`\sigma` = 0.07 for :math:`f \le f_p` and 0.09 above ([1]_);
+    :math:`\beta` makes :math:`m_0 = \int_0^\infty S\,df = H_{m0}^2/16` exactly (by
+    quadrature, not Goda's fitted approximation of it, [2]_). ``gamma = 1`` is the
+    Pierson-Moskowitz spectrum.
+
+    Parameters
+    ----------
+    f : array_like
+        Frequencies [Hz]; ``S`` is 0 where ``f <= 0``.
+    hm0 : float
+        Spectral significant wave height :math:`H_{m0}` [m], > 0.
+    tp : float
+        Peak period :math:`T_p` [s], > 0.
+    gamma : float, optional
+        Peak enhancement factor, >= 1 (3.3, the mean JONSWAP value, by default).
+    """
+    if not (hm0 > 0.0 and tp > 0.0):
+        raise ValueError(f"hm0 and tp must be > 0, got {hm0!r} and {tp!r}")
+    if not gamma >= 1.0:
+        raise ValueError(f"gamma must be >= 1, got {gamma!r}")
+    fp = 1.0 / tp
+    beta = hm0**2 / 16.0 / _shape_integral(fp, gamma)
+    return beta * _jonswap_shape(np.asarray(f, dtype=np.float64), fp, gamma)
+
+
+def random_phases(count: int, seed: int) -> NDArray[np.float64]:
+    """``count`` phases in [0, 2 pi) from ``seed``, the same on any machine and numpy version.
+
+    They come from the raw 64-bit stream of numpy's PCG64, which numpy keeps fixed for a given
+    seed (its distributions may change between versions; the bit stream does not), the top 53
+    bits of each word as a fraction of a turn.
+    """
+    if count < 1:
+        raise ValueError(f"count must be >= 1, got {count!r}")
+    if seed < 0:
+        raise ValueError(f"seed must be >= 0, got {seed!r}")
+    words = np.random.PCG64(seed).random_raw(count)
+    return (words >> np.uint64(11)).astype(np.float64) * (2.0 * math.pi / 2.0**53)
+
+
+@dataclass(frozen=True)
+class SeaComponents:
+    """Linear components of a sea: ``eta(t) = sum a cos(omega t + phase)`` at the paddle face.
+
+    ``frequency`` [Hz], ``amplitude`` [m], ``phase`` [rad]; ``spacing`` is the frequency step
+    [Hz], so the series repeats after ``1 / spacing`` seconds.
+    """
+
+    frequency: NDArray[np.float64]
+    amplitude: NDArray[np.float64]
+    phase: NDArray[np.float64]
+    spacing: float
+
+    @property
+    def omega(self) -> NDArray[np.float64]:
+        return 2.0 * math.pi * self.frequency
+
+    @property
+    def repeat_time(self) -> float:
+        """The time after which the sum repeats itself [s]."""
+        return 1.0 / self.spacing
+
+    def elevation(self, t: ArrayLike) -> NDArray[np.float64]:
+        """The sum at times ``t`` (no ramp)."""
+        t = np.asarray(t, dtype=np.float64)
+        angles = np.multiply.outer(t, self.omega) + self.phase
+        return np.cos(angles) @ self.amplitude
+
+
+def sea_components(
+    hm0: float,
+    tp: float,
+    gamma: float,
+    frequency_range: tuple[float, float],
+    count: int,
+    seed: int,
+) -> SeaComponents:
+    r"""The components of a JONSWAP sea: ``count`` frequencies at the centres of equal bins
+    spanning ``frequency_range`` (in multiples of :math:`f_p`), amplitudes
+    :math:`a_i = \sqrt{2 S(f_i)\,\Delta f}` (the deterministic-amplitude, random-phase
+    synthesis of [2]_), phases from :func:`random_phases`.
+
+    The energy outside the range is not made: the components' :math:`H_{m0}` is
+    :math:`4\sqrt{\sum a_i^2/2}`, a little under the target's (0.5-3 f_p keeps 99 % of
+    the variance of a gamma = 3.3 spectrum).
+    """
+    low, high = frequency_range
+    if not 0.0 < low < 1.0 < high:
+        raise ValueError(f"frequency_range must have 0 < low < 1 < high, got {frequency_range!r}")
+    fp = 1.0 / tp
+    spacing = (high - low) * fp / count
+    frequency = low * fp + spacing * (np.arange(count) + 0.5)
+    amplitude = np.sqrt(2.0 * jonswap(frequency, hm0, tp, gamma) * spacing)
+    return SeaComponents(frequency, amplitude, random_phases(count, seed), spacing)
+
+
+def components_for(duration: float, tp: float, frequency_range: tuple[float, float]) -> int:
+    """The components a run of ``duration`` seconds needs for its sea not to repeat within
+    it (the series repeats after count / bandwidth seconds), within DEFAULT_COMPONENTS."""
+    low, high = frequency_range
+    needed = math.ceil(duration * (high - low) / tp)
+    return min(max(needed, DEFAULT_COMPONENTS[0]), DEFAULT_COMPONENTS[1])
+
+
+@dataclass(frozen=True)
+class SpectrumPistonMotion:
+    r"""A piston that makes a sea of linear components:
+    :math:`x_p(t) = r(t) \sum_i (a_i / m_i) \sin(\omega_i t + \phi_i)`, with
+    :math:`m_i = H/S` Biesel's transfer (:func:`sphflume.wavemaker.piston_height_to_stroke`)
+    at :math:`\omega_i`, so each component's wave at the paddle is
+    :math:`r\,a_i \cos(\omega_i t + \phi_i)`. ``r`` is the start ramp.
+
+    Parameters
+    ----------
+    components : SeaComponents
+        The target sea at the paddle.
+    depth : float
+        Still-water depth at the paddle [m].
+    ramp_time : float
+        Duration of the start ramp [s].
+    period : float
+        The sea's peak period [s]: the period an absorber tunes its filters to.
+    g : float, optional
+        Gravitational acceleration [m/s^2].
+    """
+
+    components: SeaComponents
+    depth: float
+    ramp_time: float
+    period: float
+    g: float = G
+
+    def __post_init__(self) -> None:
+        omega = self.components.omega
+        transfer = np.array(
+            [
+                piston_height_to_stroke(wavenumber(2 * math.pi / w, self.depth, self.g), self.depth)
+                for w in omega
+            ]
+        )
+        object.__setattr__(self, "_stroke_amplitude", self.components.amplitude / transfer)
+
+    def _sums(self, t: float) -> tuple[float, float, float]:
+        """sum (a/m) sin, sum (a/m) omega cos and sum a cos at ``t``, without the ramp."""
+        angles = self.components.omega * t + self.components.phase
+        sin, cos = np.sin(angles), np.cos(angles)
+        amplitude = self._stroke_amplitude
+        return (
+            float(sin @ amplitude),
+            float(cos @ (amplitude * self.components.omega)),
+            float(cos @ self.components.amplitude),
+        )
+
+    def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        r, _ = _scalar_ramp(t, self.ramp_time)
+        return _like_z(np.float64(r * self._sums(t)[0]), z)
+
+    def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
+        r, r_dot = _scalar_ramp(t, self.ramp_time)
+        value, rate, _ = self._sums(t)
+        return _like_z(np.float64(r_dot * value + r * rate), z)
+
+    @property
+    def excursion(self) -> float:
+        """The largest displacement from rest [m]: the largest of the unramped sum over one
+        repeat of the series, sampled 40 times a peak period (the ramp only scales it down)."""
+        c = self.components
+        t = np.arange(0.0, c.repeat_time, self.period / _EXCURSION_SAMPLES_PER_PERIOD)
+        largest = 0.0
+        for block in np.array_split(t, max(1, t.size // 2048)):
+            angles = np.multiply.outer(block, c.omega) + c.phase
+            largest = max(largest, float(np.max(np.abs(np.sin(angles) @ self._stroke_amplitude))))
+        return largest
+
+    def elevation(self, t: float, gain: float) -> float:
+        """The target sea at the paddle (each component's own transfer: ``gain`` is not used)."""
+        r, _ = _scalar_ramp(t, self.ramp_time)
+        return r * self._sums(t)[2]
