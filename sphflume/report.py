@@ -1,5 +1,6 @@
 """PNG plots of a finished or running case: gauge and pressure series, the overtopped volume and
-discharge with the averaging window, and particle snapshots near the structure.
+discharge with the averaging window, the spectra of each wave analysis beside its target sea,
+and particle snapshots near the structure.
 
 Every plot is drawn from the files a run writes (see README, "Outputs"), so a report can be made
 while the run is going: a missing file means a missing plot and a note, never an error. Figures
@@ -90,6 +91,11 @@ def write_report(
     if overtopping is not None:
         block = (summary or {}).get("overtopping") or {}
         written.append(_plot_overtopping(overtopping, block, plots_dir / "overtopping.png", title))
+    gauges = _load_series(run_dir / "gauges.csv", [])
+    for entry in (summary or {}).get("wave_analysis") or ():
+        if gauges is not None and "spectrum" in entry:
+            path = plots_dir / f"spectrum_{entry['name']}.png"
+            written.append(_plot_spectrum(gauges, entry, path, title))
     if (run_dir / "particles.pvd").exists():
         path = _plot_snapshots(run_dir, summary, plots_dir, title, snapshots, color, x_range, times)
         if path is None:
@@ -99,6 +105,52 @@ def write_report(
     else:
         notes.append("no particles.pvd: no snapshots")
     return written, notes
+
+
+def _plot_spectrum(gauges: CsvSeries, entry: dict[str, Any], path: Path, title: str) -> Path:
+    """The first gauge's spectrum over the analysis window, the incident and reflected spectra
+    of an array, and the target sea's JONSWAP spectrum, as summary.json's block made them."""
+    from sphflume.diagnostics.spectral import welch_spectrum
+    from sphflume.diagnostics.spectral_split import split_spectra
+    from sphflume.sea_state import jonswap
+
+    t = gauges.column("t")
+    window = entry["window"]
+    inside = (t >= window["t_start_s"]) & (t <= window["t_end_s"])
+    segment = entry["spectrum"]["segment_s"]
+    records = np.array([gauges.column(name)[inside] for name in entry["gauges"]])
+    measured = welch_spectrum(t[inside], records[0], segment)
+    figure = Figure(figsize=(8, 4.5), layout="constrained")
+    ax = figure.subplots()
+    first = entry["gauges"][0]
+    ax.plot(measured.frequency, measured.density, lw=1.2, label=f"{first} (measured)")
+    split = entry.get("split")
+    if split is not None:
+        parts = split_spectra(t[inside], records, entry["x_m"], split["depth_m"], segment)
+        ax.plot(parts.incident.frequency, parts.incident.density, lw=1.2, label="incident")
+        ax.plot(parts.reflected.frequency, parts.reflected.density, lw=1.0, label="reflected")
+    target = entry.get("target") or {}
+    if "hm0_m" in target:
+        f = np.linspace(1e-3, float(measured.frequency[-1]), 2000)
+        s = jonswap(f, target["hm0_m"], target["tp_s"], target["gamma"])
+        ax.plot(f, s, "k--", lw=1.0, label=f"target JONSWAP, Hm0 {target['hm0_m']:g} m")
+    band = entry["spectrum"].get("band_hz")
+    if band:
+        ax.axvspan(*band, color="0.9", zorder=0, label="band of the statistics")
+        ax.set_xlim(0.0, 1.5 * band[1])
+    ax.set_xlabel("f (Hz)")
+    ax.set_ylabel("S (m$^2$/Hz)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    settings = entry["spectrum"]
+    figure.suptitle(
+        f"{title}\nwave analysis {entry['name']}: t = {window['t_start_s']:.3g}-"
+        f"{window['t_end_s']:.3g} s, Welch {settings['segments']} x {settings['segment_s']:.3g} s "
+        f"Hann segments, df = {settings['resolution_hz']:.3g} Hz",
+        fontsize=10,
+    )
+    figure.savefig(path, dpi=DPI)
+    return path
 
 
 def _read_summary(run_dir: Path) -> dict[str, Any] | None:

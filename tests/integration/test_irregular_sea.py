@@ -13,6 +13,7 @@ from typer.testing import CliRunner
 
 import sphflume
 from sphflume.cli import app
+from sphflume.report import write_report
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXIT_INVALID = 2
@@ -110,3 +111,6 @@ def test_a_short_run_reports_the_sea_at_its_gauges(tmp_path: Path) -> None:
     assert printed.exit_code == 0, printed.output
     assert "wave analysis array at a1: Hm0 = " in printed.stdout and "Kr = " in printed.stdout
     assert json.loads(summary_path.read_text())["wave_analysis"] == [entry]
+    # and report draws its spectra beside the target sea
+    written, _ = write_report(out, snapshots=1)
+    assert out / "report" / "spectrum_array.png" in written
