@@ -319,7 +319,9 @@ def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None
     else:
         height = stroke * height_over_stroke
     order = getattr(wavemaker, "order", 1)
-    return limits.WaveNumbers(height, period, depth, wavelength(period, depth, g), stroke, order)
+    irregular = isinstance(wavemaker, SpectrumPistonWavemaker)
+    length = wavelength(period, depth, g)
+    return limits.WaveNumbers(height, period, depth, length, stroke, order, irregular)
 
 
 def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:

@@ -214,7 +214,11 @@ def _plot_overtopping(series: CsvSeries, block: dict[str, Any], path: Path, titl
     window = block.get("window") or {}
     start, end = window.get("t_start_s"), window.get("t_end_s")
     if start is not None and end is not None:
-        label = f"waves {window.get('first_wave')}-{window.get('last_wave')}"
+        label = (
+            f"waves {window.get('first_wave')}-{window.get('last_wave')}"
+            if "first_wave" in window
+            else "window"
+        )
         for ax in (top, bottom):
             ax.axvspan(start, end, color="tab:orange", alpha=0.15, label=label)
         mean = block.get("mean_discharge_m2_s")

@@ -918,10 +918,12 @@ def _overtopping_line(block: dict[str, Any]) -> str:
     text = f"overtopped volume {block['volume_m2']:.4g} m^2/m"
     window = block.get("window")
     if block.get("q_star") is not None and window:
-        text += (
-            f"; Q* = {block['q_star']:.4g} over waves {window['first_wave']}-"
-            f"{window['last_wave']} (t = {window['t_start_s']:.2f}-{window['t_end_s']:.2f} s)"
-        )
+        span = f"t = {window['t_start_s']:.2f}-{window['t_end_s']:.2f} s"
+        if "first_wave" in window:
+            span = f"waves {window['first_wave']}-{window['last_wave']} ({span})"
+        text += f"; Q* = {block['q_star']:.4g} over {span}"
+        if block.get("pov") is not None:
+            text += f", Pov = {block['pov']:.2f}"
     elif block.get("message"):
         text += f"; {block['message']}"
     if block.get("eurotop_2018_q_star") is not None:

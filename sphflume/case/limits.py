@@ -44,7 +44,8 @@ STEEP_HEIGHT_OVER_DEPTH = 0.3  # and from this H/d on (second-order effects at t
 
 @dataclass(frozen=True)
 class WaveNumbers:
-    """The regular wave a case asks for at the paddle."""
+    """The regular wave a case asks for at the paddle (for an irregular sea, ``irregular``:
+    its Hm0 and Tp taken as a regular wave's H and T)."""
 
     height: float  # H (m)
     period: float  # T (s)
@@ -52,6 +53,7 @@ class WaveNumbers:
     wavelength: float  # L (m), linear dispersion
     stroke: float | None  # full piston stroke S (m), None for a flexible piston
     order: int = 1  # of the paddle motion (wavemaker.order)
+    irregular: bool = False
 
     @property
     def k_d(self) -> float:
@@ -150,7 +152,11 @@ def notes(waves: WaveNumbers) -> tuple[list[str], list[str]]:
         warnings.append(
             f"H/d = {waves.height_over_depth:.2g} is large for first-order generation: expect "
             "spurious free second harmonics and a wave that changes form along the flume "
-            "(wavemaker.order = 2 cancels them)"
+            + (
+                "(a sea is made to first order only)"
+                if waves.irregular
+                else "(wavemaker.order = 2 cancels them)"
+            )
         )
     if waves.ursell >= STOKES_URSELL_LIMIT:
         warnings.append(

@@ -14,9 +14,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphflume import __version__
-from sphflume.build import Setup, build_setup, incident_array
+from sphflume.build import Setup, build_setup
 from sphflume.case.io import CaseError, validate_saved_case
-from sphflume.diagnostics.recorder import gauge_columns, overtopping_block
+from sphflume.diagnostics.recorder import line_summary
 from sphflume.diagnostics.wave_analysis import wave_analysis_block
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
@@ -113,8 +113,10 @@ def _overtopping(
     line = CsvSeries.load(line_path).to_array()
     if line.size == 0:
         raise ReanalysisError(f"{line_path} holds no samples")
-    toe, offshore = gauge_columns(gauges, incident_array(setup.case))
-    return overtopping_block(setup, line, toe, offshore, waves), float(line[-1, 0])
+    try:
+        return line_summary(setup, line, gauges, waves), float(line[-1, 0])
+    except ValueError as error:
+        raise ReanalysisError(f"{folder}: {error}") from None
 
 
 def _unfinished(summary: dict, t_last: float) -> str | None:

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from sphflume.build import OFFSHORE_GAUGE, Setup, incident_array, wave_numbers
-from sphflume.case.schema import BeachStructureShape
+from sphflume.case.schema import BeachStructureShape, SpectrumPistonWavemaker
 from sphflume.diagnostics.overtopping import (
     OvertoppingLine,
     eurotop_2018,
@@ -26,6 +26,7 @@ from sphflume.diagnostics.reflection import (
     harmonics_for,
     split_regular,
 )
+from sphflume.diagnostics.sea_overtopping import sea_overtopping_block
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
 from sphflume.wavemaker import AbsorbingPiston
@@ -169,8 +170,26 @@ class Recorder:
         """The ``overtopping`` block of summary.json (None when the case has no line)."""
         if self.line_series is None or len(self.line_series) == 0:
             return None
-        toe, offshore = gauge_columns(self.gauge_series, incident_array(self.setup.case))
-        return overtopping_block(self.setup, self.line_series.to_array(), toe, offshore)
+        return line_summary(self.setup, self.line_series.to_array(), self.gauge_series)
+
+
+def line_summary(
+    setup: Setup,
+    line: np.ndarray,
+    gauges: CsvSeries | None,
+    waves: tuple[int, int] | None = None,
+) -> dict[str, Any]:
+    """The ``overtopping`` block: an irregular sea's (a time window, the sea at the toe) or a
+    regular wave's (a window of waves, ``waves`` = (first, last) instead of the case's)."""
+    if isinstance(setup.case.wavemaker, SpectrumPistonWavemaker):
+        if waves is not None:
+            raise ValueError(
+                "a window of waves is for regular waves: an irregular sea's window is the "
+                "[[wave_analysis]] named toe's start and end"
+            )
+        return sea_overtopping_block(setup, line, gauges)
+    toe, offshore = gauge_columns(gauges, incident_array(setup.case))
+    return overtopping_block(setup, line, toe, offshore, waves)
 
 
 def gauge_columns(
