@@ -13,8 +13,8 @@ import pytest
 from sphflume.build import build_setup
 from sphflume.case.io import read_case
 from sphflume.diagnostics.overtopping import eurotop_2018
-from sphflume.diagnostics.spectral import spectral_statistics, welch_spectrum
 from sphflume.diagnostics.recorder import line_summary
+from sphflume.diagnostics.spectral import spectral_statistics, welch_spectrum
 from sphflume.output.series import CsvSeries
 from sphflume.sea_state import sea_components
 from sphflume.wavemaker import wavenumber
