@@ -15,14 +15,26 @@ import numpy as np
 
 from sphflume.case import limits, schema
 from sphflume.case.io import CaseError, Problem
-from sphflume.case.schema import Case, DynamicWalls, NoWavemaker, SpectrumPistonWavemaker
+from sphflume.case.schema import (
+    IRREGULAR_WAVEMAKERS,
+    Case,
+    DynamicWalls,
+    NoWavemaker,
+    SeriesPistonWavemaker,
+)
 from sphflume.geometry.lattice import Lattice, build_lattice
 from sphflume.geometry.profile import FlumeProfile, make_profile
 from sphflume.physics import density as density_terms
 from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
-from sphflume.sea_state import SpectrumPistonMotion, components_for, sea_components
+from sphflume.sea_state import (
+    SpectrumPistonMotion,
+    components_for,
+    read_signal,
+    sea_components,
+    series_components,
+)
 from sphflume.sph.kernels import make_kernel
 from sphflume.sph.rates import Particles, Physics
 from sphflume.wavemaker import (
@@ -112,7 +124,8 @@ class Setup:
             return None
         facts, warnings = limits.notes(waves)
         if isinstance(self.motion, SpectrumPistonMotion):
-            facts.insert(0, _sea_fact(self.case.wavemaker, self.motion))
+            facts.insert(0, _sea_fact(self.case, self.motion))
+            warnings += _sea_warnings(self.case, self.motion)
         from sphflume.diagnostics.wave_analysis import array_warnings  # it imports build
 
         for analysis in self.case.wave_analysis:
@@ -120,13 +133,39 @@ class Setup:
         return {"facts": facts, "warnings": warnings}
 
 
-def _sea_fact(sea: SpectrumPistonWavemaker, motion: SpectrumPistonMotion) -> str:
-    components = motion.components
+SIGNAL_HM0_RTOL = 0.1
+
+
+def _sea_warnings(case: Case, motion: SpectrumPistonMotion) -> list[str]:
+    """A replayed signal whose Hm0 is not the case's, a sea that repeats within the run."""
+    sea, components = case.wavemaker, motion.components
+    warnings = []
+    made = 4.0 * math.sqrt(float(np.sum(components.amplitude**2)) / 2.0)
+    if abs(made / sea.significant_wave_height - 1.0) > SIGNAL_HM0_RTOL:
+        warnings.append(
+            f"the signal's Hm0 is {made:.4g} m in its band, not wavemaker.significant_wave_"
+            f"height = {sea.significant_wave_height:g} m (Q* and the checks take the latter)"
+        )
+    if components.repeat_time < case.run.duration:
+        warnings.append(
+            f"the sea repeats after {components.repeat_time:.4g} s, within run.duration = "
+            f"{case.run.duration:g} s"
+            + ("" if isinstance(sea, SeriesPistonWavemaker) else " (more wavemaker.components)")
+        )
+    return warnings
+
+
+def _sea_fact(case: Case, motion: SpectrumPistonMotion) -> str:
+    sea, components = case.wavemaker, motion.components
+    if isinstance(sea, SeriesPistonWavemaker):
+        made = f"the {sea.signal} signal of {sea.file}, {components.frequency.size} components"
+    else:
+        made = f"JONSWAP gamma = {sea.gamma:g}, {components.frequency.size} components"
     return (
-        f"an irregular sea: JONSWAP gamma = {sea.gamma:g}, {components.frequency.size} "
-        f"components over {sea.frequency_range[0]:g}-{sea.frequency_range[1]:g} fp, seed "
-        f"{sea.seed}, repeating after {components.repeat_time:.4g} s; the figures below "
-        "are of Hm0 and Tp as a regular wave (the highest waves are up to about 2 Hm0)"
+        f"an irregular sea: {made} over {sea.frequency_range[0]:g}-{sea.frequency_range[1]:g} "
+        f"fp{f', seed {sea.seed}' if hasattr(sea, 'seed') else ''}, repeating after "
+        f"{components.repeat_time:.4g} s; the figures below are of Hm0 and Tp as a regular "
+        "wave (the highest waves are up to about 2 Hm0)"
     )
 
 
@@ -314,18 +353,36 @@ def wave_numbers(case: Case, profile: FlumeProfile) -> limits.WaveNumbers | None
     stroke = getattr(wavemaker, "stroke", None)
     if wavemaker.wave_height is not None:
         height = wavemaker.wave_height
-        if wavemaker.kind in ("piston", "piston_spectrum"):  # a sea's: the peak's stroke
+        if wavemaker.kind.startswith("piston"):  # a sea's: the peak's stroke
             stroke = height / height_over_stroke
     else:
         height = stroke * height_over_stroke
     order = getattr(wavemaker, "order", 1)
-    irregular = isinstance(wavemaker, SpectrumPistonWavemaker)
+    irregular = isinstance(wavemaker, IRREGULAR_WAVEMAKERS)
     length = wavelength(period, depth, g)
     return limits.WaveNumbers(height, period, depth, length, stroke, order, irregular)
 
 
+def _signal_problems(case: Case) -> list[Problem]:
+    """A replayed signal's file must be readable, and hold a signal in its band."""
+    sea = case.wavemaker
+    if not isinstance(sea, SeriesPistonWavemaker):
+        return []
+    allowed = "a CSV file with a header line and (t, signal) columns, uniformly sampled"
+    try:
+        t, _ = read_signal(sea.file)
+    except ValueError as error:
+        return [Problem("wavemaker.file", sea.file, f"{allowed}: {error}")]
+    if not 1.0 / (t[-1] - t[0]) < sea.frequency_range[1] / sea.peak_period:
+        return [Problem("wavemaker.file", sea.file, f"{allowed}, longer than its peak period")]
+    return []
+
+
 def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
     """A wave higher than the water is deep, or beyond the breaking limit, is refused."""
+    signal = _signal_problems(case)
+    if signal:
+        return signal
     try:
         waves = wave_numbers(case, profile)
     except (ValueError, RuntimeError, ArithmeticError):
@@ -458,6 +515,8 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
     depth = profile.water_depth_at(profile.x_start)
     if wavemaker.kind == "piston_spectrum":
         return _spectrum_motion(case, depth)
+    if wavemaker.kind == "piston_series":
+        return _series_motion(case, depth)
     return make_motion(
         wavemaker.kind,
         stroke=getattr(wavemaker, "stroke", None),
@@ -471,6 +530,20 @@ def _motion(case: Case, profile: FlumeProfile) -> Any:
             if wavemaker.kind == "piston"
             else {}
         ),
+    )
+
+
+def _series_motion(case: Case, depth: float) -> SpectrumPistonMotion:
+    sea = case.wavemaker
+    low, high = (f / sea.peak_period for f in sea.frequency_range)
+    t, value = read_signal(sea.file)
+    components = series_components(t, value, sea.signal, depth, (low, high), case.fluid.gravity)
+    return SpectrumPistonMotion(
+        components,
+        depth=depth,
+        ramp_time=sea.ramp_periods * sea.peak_period,
+        period=sea.peak_period,
+        g=case.fluid.gravity,
     )
 
 

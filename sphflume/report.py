@@ -130,7 +130,7 @@ def _plot_spectrum(gauges: CsvSeries, entry: dict[str, Any], path: Path, title: 
         ax.plot(parts.incident.frequency, parts.incident.density, lw=1.2, label="incident")
         ax.plot(parts.reflected.frequency, parts.reflected.density, lw=1.0, label="reflected")
     target = entry.get("target") or {}
-    if "hm0_m" in target:
+    if "gamma" in target:
         f = np.linspace(1e-3, float(measured.frequency[-1]), 2000)
         s = jonswap(f, target["hm0_m"], target["tp_s"], target["gamma"])
         ax.plot(f, s, "k--", lw=1.0, label=f"target JONSWAP, Hm0 {target['hm0_m']:g} m")

@@ -39,7 +39,9 @@ __all__ = [
     "components_for",
     "jonswap",
     "random_phases",
+    "read_signal",
     "sea_components",
+    "series_components",
 ]
 
 _SIGMA_BELOW, _SIGMA_ABOVE = 0.07, 0.09
@@ -152,8 +154,9 @@ def sea_components(
     count: int,
     seed: int,
 ) -> SeaComponents:
-    r"""The components of a JONSWAP sea: ``count`` frequencies at the centres of equal bins
-    spanning ``frequency_range`` (in multiples of :math:`f_p`), amplitudes
+    r"""The components of a JONSWAP sea: ``count`` frequencies, multiples of the spacing
+    :math:`\Delta f` = (high - low) :math:`f_p` / ``count``, from the first at or above low
+    :math:`f_p` (``frequency_range`` in multiples of :math:`f_p`), amplitudes
     :math:`a_i = \sqrt{2 S(f_i)\,\Delta f}` (the deterministic-amplitude, random-phase
     synthesis of [2]_), phases from :func:`random_phases`.
 
@@ -166,7 +169,8 @@ def sea_components(
         raise ValueError(f"frequency_range must have 0 < low < 1 < high, got {frequency_range!r}")
     fp = 1.0 / tp
     spacing = (high - low) * fp / count
-    frequency = low * fp + spacing * (np.arange(count) + 0.5)
+    # on the multiples of the spacing, so that the sum repeats exactly after 1 / spacing
+    frequency = spacing * (math.ceil(low * fp / spacing - 1e-9) + np.arange(count))
     amplitude = np.sqrt(2.0 * jonswap(frequency, hm0, tp, gamma) * spacing)
     return SeaComponents(frequency, amplitude, random_phases(count, seed), spacing)
 
@@ -177,6 +181,68 @@ def components_for(duration: float, tp: float, frequency_range: tuple[float, flo
     low, high = frequency_range
     needed = math.ceil(duration * (high - low) / tp)
     return min(max(needed, DEFAULT_COMPONENTS[0]), DEFAULT_COMPONENTS[1])
+
+
+MIN_SIGNAL_SAMPLES = 16
+UNIFORM_STEP_RTOL = 1e-6
+
+
+def read_signal(path: str) -> tuple[np.ndarray, np.ndarray]:
+    """The (t, value) columns of a laboratory's signal file: a CSV file with a header line and
+    the time (s) and the signal (m) as its first two columns, uniformly sampled. Raises
+    ValueError saying what is wrong."""
+    try:
+        data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    except OSError as error:
+        raise ValueError(f"cannot read it ({error.strerror or error})") from None
+    except ValueError as error:
+        raise ValueError(f"not a CSV file of numbers under a header line ({error})") from None
+    if data.shape[1] < 2 or data.shape[0] < MIN_SIGNAL_SAMPLES:
+        raise ValueError(
+            f"it needs two columns (t, signal) and {MIN_SIGNAL_SAMPLES} rows or more, "
+            f"it has {data.shape[1]} and {data.shape[0]}"
+        )
+    t, value = data[:, 0], data[:, 1]
+    steps = np.diff(t)
+    if not np.all(np.isfinite(data[:, :2])) or not np.all(steps > 0.0):
+        raise ValueError("its times must be finite and increasing, its values finite")
+    if np.ptp(steps) > UNIFORM_STEP_RTOL * np.mean(steps) + 1e-12:
+        raise ValueError(
+            f"it must be uniformly sampled (steps from {steps.min():.6g} to {steps.max():.6g} s)"
+        )
+    return t, value
+
+
+def series_components(
+    t: np.ndarray,
+    value: np.ndarray,
+    signal: str,
+    depth: float,
+    band: tuple[float, float],
+    g: float = G,
+) -> SeaComponents:
+    r"""The components of a sampled signal, by its discrete Fourier transform (the record
+    taken as one period, so the sea repeats after it), within ``band`` [Hz]: of the target
+    elevation at the paddle (``signal = "elevation"``), or of the paddle's displacement
+    (``"displacement"``), whose components :math:`b\cos(\omega t + \psi)` make the waves
+    :math:`m b \cos(\omega t + \psi + \pi/2)` by Biesel's transfer ``m``."""
+    n = t.size
+    dt = float(np.mean(np.diff(t)))
+    coefficients = np.fft.rfft(value - value.mean()) * (2.0 / n)
+    frequency = np.fft.rfftfreq(n, dt)
+    keep = (frequency >= band[0]) & (frequency <= band[1]) & (frequency < 0.5 / dt)
+    frequency, coefficients = frequency[keep], coefficients[keep]
+    # the series starts at t[0]: a component's phase is at t = 0 of the run
+    phase = np.angle(coefficients) - 2.0 * math.pi * frequency * t[0]
+    amplitude = np.abs(coefficients)
+    if signal == "displacement":
+        transfer = np.array(
+            [piston_height_to_stroke(wavenumber(1.0 / f, depth, g), depth) for f in frequency]
+        )
+        amplitude, phase = amplitude * transfer, phase + 0.5 * math.pi
+    elif signal != "elevation":
+        raise ValueError(f"signal must be 'elevation' or 'displacement', got {signal!r}")
+    return SeaComponents(frequency, amplitude, phase, 1.0 / (n * dt))
 
 
 @dataclass(frozen=True)

@@ -65,7 +65,18 @@ def read_case(path: str | Path, overrides: Iterable[str] = ()) -> Case:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise CaseError(source, [Problem("", _MISSING, f"malformed TOML: {error}")]) from None
-    return case_from_data(data, source, overrides)
+    return case_from_data(_files_from(data, path.parent), source, overrides)
+
+
+def _files_from(data: dict[str, Any], folder: Path) -> dict[str, Any]:
+    """``data`` with a relative ``wavemaker.file`` made absolute from the case file's folder,
+    so that the case means the same file wherever it is run, resumed or reanalysed from."""
+    wavemaker = data.get("wavemaker")
+    if isinstance(wavemaker, dict) and isinstance(wavemaker.get("file"), str):
+        path = Path(wavemaker["file"]).expanduser()
+        if not path.is_absolute():
+            wavemaker["file"] = str((folder / path).resolve())
+    return data
 
 
 def case_from_data(

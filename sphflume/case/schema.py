@@ -287,6 +287,13 @@ class FlexiblePistonWavemaker(_PaddleWaves):
     wave_height: PositiveFloat = Field(description="Target wave height H (m).")
 
 
+def _around_the_peak(value: tuple[float, float]) -> tuple[float, float]:
+    low, high = value
+    if not low < 1.0 < high:
+        raise ValueError("low < 1 < high, in multiples of the peak frequency 1/Tp")
+    return value
+
+
 class SpectrumPistonWavemaker(Section):
     """A piston making an irregular sea from a JONSWAP spectrum (sphflume.sea_state)."""
 
@@ -328,10 +335,7 @@ class SpectrumPistonWavemaker(Section):
     @field_validator("frequency_range")
     @classmethod
     def _range_around_the_peak(cls, value: tuple[float, float]) -> tuple[float, float]:
-        low, high = value
-        if not low < 1.0 < high:
-            raise ValueError("low < 1 < high, in multiples of the peak frequency 1/Tp")
-        return value
+        return _around_the_peak(value)
 
     @property
     def period(self) -> float:
@@ -344,8 +348,63 @@ class SpectrumPistonWavemaker(Section):
         return self.significant_wave_height
 
 
+class SeriesPistonWavemaker(Section):
+    """A piston replaying a laboratory's signal from a CSV file (sphflume.sea_state)."""
+
+    kind: Literal["piston_series"]
+    file: str = Field(
+        min_length=1,
+        description="CSV file with a header line, time (s) and signal (m) as its first two "
+        "columns, uniformly sampled; a relative path is from the case file's folder. The "
+        "record is taken as one period: a run longer than it repeats it.",
+    )
+    signal: Literal["elevation", "displacement"] = Field(
+        "elevation",
+        description='"elevation": the target free surface at the paddle (made through '
+        'Biesel\'s transfer, component by component); "displacement": the paddle motion.',
+    )
+    significant_wave_height: PositiveFloat = Field(
+        description="The sea's Hm0 (m): for the wave checks, and Q* where no toe analysis "
+        "measures it; validate warns when the signal's own differs by more than 10 %."
+    )
+    peak_period: PositiveFloat = Field(
+        description="The sea's peak period Tp (s): the ramp, the absorber's filters and the "
+        "analysis band take it."
+    )
+    frequency_range: tuple[PositiveFloat, PositiveFloat] = Field(
+        (0.3, 4.0),
+        description="The signal's components kept, in multiples of 1/Tp (0 < low < 1 < high): "
+        "below, a paddle would need ever larger strokes for ever longer waves.",
+    )
+    ramp_periods: Real = Field(
+        2.0, ge=0.0, le=20.0, description="Length of the smooth start, in peak periods."
+    )
+    absorption: Literal["none", "active"] = Field(
+        "active", description='As for piston_spectrum: "active" (the default) or "none".'
+    )
+
+    @field_validator("frequency_range")
+    @classmethod
+    def _range_around_the_peak(cls, value: tuple[float, float]) -> tuple[float, float]:
+        return _around_the_peak(value)
+
+    @property
+    def period(self) -> float:
+        return self.peak_period
+
+    @property
+    def wave_height(self) -> float:
+        return self.significant_wave_height
+
+
+IRREGULAR_WAVEMAKERS = (SpectrumPistonWavemaker, SeriesPistonWavemaker)
+
 Wavemaker = Annotated[
-    NoWavemaker | PistonWavemaker | FlexiblePistonWavemaker | SpectrumPistonWavemaker,
+    NoWavemaker
+    | PistonWavemaker
+    | FlexiblePistonWavemaker
+    | SpectrumPistonWavemaker
+    | SeriesPistonWavemaker,
     Field(discriminator="kind"),
 ]
 

@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from sphflume.build import OFFSHORE_GAUGE, Setup, incident_array, wave_numbers
-from sphflume.case.schema import BeachStructureShape, SpectrumPistonWavemaker
+from sphflume.case.schema import IRREGULAR_WAVEMAKERS, BeachStructureShape
 from sphflume.diagnostics.overtopping import (
     OvertoppingLine,
     eurotop_2018,
@@ -181,7 +181,7 @@ def line_summary(
 ) -> dict[str, Any]:
     """The ``overtopping`` block: an irregular sea's (a time window, the sea at the toe) or a
     regular wave's (a window of waves, ``waves`` = (first, last) instead of the case's)."""
-    if isinstance(setup.case.wavemaker, SpectrumPistonWavemaker):
+    if isinstance(setup.case.wavemaker, IRREGULAR_WAVEMAKERS):
         if waves is not None:
             raise ValueError(
                 "a window of waves is for regular waves: an irregular sea's window is the "

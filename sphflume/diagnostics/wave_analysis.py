@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from sphflume.build import Setup, wave_numbers
-from sphflume.case.schema import SpectrumPistonWavemaker, WaveAnalysis
+from sphflume.case.schema import IRREGULAR_WAVEMAKERS, WaveAnalysis
 from sphflume.diagnostics.spectral import DEFAULT_SEGMENTS, spectral_statistics, welch_spectrum
 from sphflume.diagnostics.spectral_split import spacing_warnings, split_spectra
 from sphflume.diagnostics.waves import sea_statistics
@@ -66,8 +66,10 @@ def target(setup: Setup) -> dict[str, float] | None:
     waves = wave_numbers(setup.case, setup.profile)
     if waves is None:
         return None
-    if isinstance(setup.case.wavemaker, SpectrumPistonWavemaker):
-        return {"hm0_m": waves.height, "tp_s": waves.period, "gamma": setup.case.wavemaker.gamma}
+    sea = setup.case.wavemaker
+    if isinstance(sea, IRREGULAR_WAVEMAKERS):
+        gamma = {"gamma": sea.gamma} if hasattr(sea, "gamma") else {}
+        return {"hm0_m": waves.height, "tp_s": waves.period, **gamma}
     return {"height_m": waves.height, "period_s": waves.period}
 
 

@@ -7,6 +7,7 @@ import json
 import tomllib
 from pathlib import Path
 
+import numpy as np
 import pytest
 import tomli_w
 from typer.testing import CliRunner
@@ -114,3 +115,41 @@ def test_a_short_run_reports_the_sea_at_its_gauges(tmp_path: Path) -> None:
     # and report draws its spectra beside the target sea
     written, _ = write_report(out, snapshots=1)
     assert out / "report" / "spectrum_array.png" in written
+
+
+def _series_case(tmp_path: Path, file: str) -> Path:
+    def replay(data: dict) -> None:
+        data["wavemaker"] = {
+            "kind": "piston_series",
+            "file": file,
+            "significant_wave_height": 0.06,
+            "peak_period": 1.2,
+        }
+
+    return _case(tmp_path, replay)
+
+
+def test_a_replayed_signal_is_read_from_the_case_files_folder(tmp_path: Path) -> None:
+    from sphflume.sea_state import sea_components
+
+    sea = sea_components(0.06, 1.2, 3.3, (0.5, 3.0), 300, 4)
+    t = np.arange(0.0, sea.repeat_time, 0.02)
+    (tmp_path / "signals").mkdir()
+    np.savetxt(
+        tmp_path / "signals" / "sea.csv",
+        np.column_stack([t, sea.elevation(t)]),
+        delimiter=",",
+        header="t,eta",
+        comments="",
+    )
+    code, stdout, stderr = _validate(_series_case(tmp_path, "signals/sea.csv"))
+    assert code == 0, stderr
+    facts = json.loads(stdout)["waves"]["facts"]
+    assert "the elevation signal of" in facts[0] and str(tmp_path / "signals") in facts[0]
+    code, stdout, stderr = _validate(_series_case(tmp_path, "signals/none.csv"))
+    assert code == EXIT_INVALID
+    assert any(
+        line.startswith(f"  - wavemaker.file = '{tmp_path / 'signals' / 'none.csv'}': a CSV file")
+        and "cannot read it" in line
+        for line in stderr.splitlines()
+    ), stderr

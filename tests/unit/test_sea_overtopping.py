@@ -45,7 +45,7 @@ def _gauges(tmp_path: Path, setup, names, reflection=0.3) -> CsvSeries:
 
 def test_a_sea_takes_eurotop_and_q_star_from_the_incident_sea_at_the_toe(tmp_path) -> None:
     setup = build_setup(read_case(CASE, ["run.duration=420.0"]))
-    gauges, incident = _gauges(tmp_path, setup, ["toe_1", "toe_2", "toe_3"])
+    gauges, incident = _gauges(tmp_path, setup, ["toe", "toe_b", "toe_c"])
     t = gauges.column("t")
     volume = 1e-3 * t  # a steady q of 1e-3 m^2/s
     line = np.column_stack([t, volume, np.gradient(volume, t)])

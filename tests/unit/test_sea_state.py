@@ -13,7 +13,9 @@ from sphflume.sea_state import (
     SpectrumPistonMotion,
     jonswap,
     random_phases,
+    read_signal,
     sea_components,
+    series_components,
 )
 from sphflume.wavemaker import piston_height_to_stroke, wavenumber
 
@@ -66,9 +68,11 @@ def test_same_seed_same_phases_on_any_machine() -> None:
 
 def test_components_carry_the_spectrum_inside_their_range() -> None:
     c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 300, 1)
-    assert c.frequency[0] == pytest.approx(0.25 + 0.5 * c.spacing)
+    assert c.frequency[0] == pytest.approx(0.25)  # 0.25 Hz is a multiple of the spacing
     assert c.repeat_time == pytest.approx(300 / (2.5 / TP))
-    f = np.linspace(0.25, 1.5, 200_001)
+    t = np.array([3.7, 11.2])
+    assert c.elevation(t + c.repeat_time) == pytest.approx(c.elevation(t), abs=1e-9)
+    f = np.linspace(0.25 - c.spacing / 2, 1.5 - c.spacing / 2, 200_001)
     inside = np.sum(jonswap(f, HM0, TP, GAMMA)) * (f[1] - f[0])
     assert np.sum(c.amplitude**2) / 2 == pytest.approx(inside, rel=1e-3)
     assert inside > 0.985 * HM0**2 / 16  # 0.5-3 fp holds 99.0 % of the variance
@@ -79,7 +83,7 @@ def test_paddle_signal_spectrum_matches_the_target(seed) -> None:
     """The target sea the paddle makes (its wave at the face) over one repeat of the series
     (1,000 components, 400 Tp): Hm0 within 5 %, Tp within 2 % of the JONSWAP target, by the
     Welch spectrum's defaults (8 segments of 89 Tp); the displacement is the same sea through
-    Biesel's transfer. Over 30 seeds Hm0 was within 3.9 % and Tp within 1.9 % (the estimator
+    Biesel's transfer. Over 30 seeds Hm0 was within 3.6 % and Tp within 1.9 % (the estimator
     itself reads Tp 0.7 % low); with 300 components (120 Tp) Tp was within 3.3 %."""
     c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 1000, seed)
     paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=0.0, period=TP)
@@ -116,3 +120,37 @@ def test_excursion_bounds_the_motion_and_is_a_few_standard_deviations() -> None:
     x = np.array([float(paddle.displacement(s, 0.0)) for s in t])
     assert np.max(np.abs(x)) <= paddle.excursion * 1.01
     assert 2.5 * np.std(x) < paddle.excursion < 5.0 * np.std(x)
+
+
+@pytest.mark.parametrize("signal", ["elevation", "displacement"])
+def test_a_replayed_signal_makes_the_sea_it_holds(tmp_path, signal) -> None:
+    """A CSV of a sea's target elevation (or of its paddle displacement) over one repeat,
+    read back into components: the same paddle motion and target sea, to round-off."""
+    c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 3)
+    paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=0.0, period=TP)
+    dt = c.repeat_time / 4000
+    t = np.arange(4000) * dt
+    value = (
+        c.elevation(t)
+        if signal == "elevation"
+        else np.array([float(paddle.displacement(s, 0.0)) for s in t])
+    )
+    path = tmp_path / "signal.csv"
+    np.savetxt(path, np.column_stack([t, value]), delimiter=",", header="t,value", comments="")
+    read = series_components(*read_signal(str(path)), signal, DEPTH, (0.2 / TP, 4.0 / TP))
+    replay = SpectrumPistonMotion(read, depth=DEPTH, ramp_time=0.0, period=TP)
+    for s in (0.3, 17.1, 55.5):
+        assert replay.elevation(s, 0.0) == pytest.approx(paddle.elevation(s, 0.0), abs=1e-9)
+        assert float(replay.displacement(s, 0.0)) == pytest.approx(
+            float(paddle.displacement(s, 0.0)), abs=1e-9
+        )
+    assert read.repeat_time == pytest.approx(c.repeat_time)
+
+
+def test_a_bad_signal_file_says_what_is_wrong(tmp_path) -> None:
+    path = tmp_path / "bad.csv"
+    path.write_text("t,eta\n0,0\n0.1,0.2\n0.3,0.1\n" + "".join(f"{k},0\n" for k in range(1, 20)))
+    with pytest.raises(ValueError, match="increasing|uniformly"):
+        read_signal(str(path))
+    with pytest.raises(ValueError, match="cannot read it"):
+        read_signal(str(tmp_path / "missing.csv"))
