@@ -1,0 +1,112 @@
+"""An irregular sea in a flat flume, measured: issue 16's generation and reflection tests.
+
+The flume (tests/data/irregular_flume.toml, here at dx = 0.02 m): d = 0.4 m, a JONSWAP sea of
+Hm0 = 0.06 m, Tp = 1.2 s (L = 1.94 m at Tp), gamma 3.3, seed 0, from an absorbing piston, for
+130 s (about 120 waves of Tm = 1 s after the ramp). Two ends: a vertical wall at x = 4 m
+("wall"), and a 1:10 beach from x = 2.8 m that runs up out of the water ("beach"). A three-gauge
+array 1 L from the paddle (x = 1.94, 2.134 and 2.464 m: 0.1 L and 0.27 L apart) splits the sea
+into its incident and reflected parts (least squares per frequency, Mansard & Funke). Asked:
+the incident Hm0 and Tp at 1 L within 10 % and 5 % of the target, and a reflection
+coefficient above 0.9 at the wall and much lower above the beach.
+
+    python scripts/irregular_flume.py [--threads 1] [--jobs 2]   # runs into runs/irregular_flume
+    python scripts/irregular_flume.py --collect                  # the page from the runs
+
+writes docs/validation/irregular_flume.md.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
+
+CASE = ROOT / "tests" / "data" / "irregular_flume.toml"
+OUT = ROOT / "runs" / "irregular_flume"
+PAGE = ROOT / "docs" / "validation" / "irregular_flume.md"
+HM0, TP = 0.06, 1.2
+COMMON = ("numerics.particle_spacing=0.02", "run.duration=130.0", "output.snapshot_interval=10.0")
+GAUGES = (
+    'gauges=[{name="a1", x=1.94}, {name="a2", x=2.134}, {name="a3", x=2.464}]',
+    'wave_analysis=[{name="array", gauges=["a1", "a2", "a3"]}]',
+)
+RUNS = {
+    "wall": ("flume.shape.points=[[0.0, 0.0], [4.0, 0.0]]",),
+    "beach": ("flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]",),
+}
+
+
+def overrides(name: str) -> list[str]:
+    return [*COMMON, *GAUGES, *RUNS[name]]
+
+
+def run(name: str, threads: int) -> str:
+    out = OUT / name
+    if (out / "summary.json").exists():
+        return f"{name}: done earlier"
+    command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
+    command += ["--threads", str(threads), "--overwrite"]
+    for value in overrides(name):
+        command += ["--set", value]
+    code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
+    return f"{name}: exit {code}"
+
+
+def measured(folder: Path) -> dict:
+    """The array's analysis and the run's cost, from its summary."""
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    (entry,) = summary["wave_analysis"]
+    return {
+        "entry": entry,
+        "particles": summary["particles"],
+        "wall_time_s": summary["wall_time_s"],
+        "threads": summary.get("threads"),
+        "status": summary["status"],
+        "commit": json.loads((folder / "script_run.json").read_text())["commit"],
+    }
+
+
+def page() -> str:
+    lines = page_header(
+        "An irregular sea in a flat flume (issue 16)", "irregular_flume.py", PAGE, ROOT, __doc__
+    )
+    lines += [
+        "| end | particles | wall time (s) | commit | window (s) | waves at a1 | Hm0 at a1 (m) "
+        "| incident Hm0 (m) | against 0.06 m | incident Tp (s) | against 1.2 s | "
+        "incident Tm-1,0 (s) | reflection coefficient |",
+        "|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+    ]
+    for name in RUNS:
+        folder = OUT / name
+        if not (folder / "summary.json").exists():
+            lines.append(f"| {name} | not run | | | | | | | | | | | |")
+            continue
+        m = measured(folder)
+        entry = m["entry"]
+        incident = entry["split"]["incident"]
+        window = entry["window"]
+        lines.append(
+            f"| {name} | {m['particles']:,} | {m['wall_time_s']:,.0f} | {m['commit']} | "
+            f"{window['t_start_s']:.1f}-{window['t_end_s']:.1f} | "
+            f"{entry['statistics']['a1']['zero_crossing']['waves']} | "
+            f"{entry['statistics']['a1']['spectral']['hm0']:.4f} | {incident['hm0']:.4f} | "
+            f"{incident['hm0'] / HM0 - 1:+.1%} | {incident['tp']:.3f} | "
+            f"{incident['tp'] / TP - 1:+.1%} | {incident['tm_minus_1_0']:.3f} | "
+            f"{entry['split']['reflection_coefficient']:.2f} |"
+        )
+    lines += [
+        "",
+        "Welch spectra of 20 Tp segments (24 s), Hann window, half overlap; statistics over "
+        "0.5-3 fp. Tp is the S^5-weighted peak (Tp5).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    run_then_write(__doc__.split("\n")[0], list(RUNS), run, PAGE, page, ROOT)
