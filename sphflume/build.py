@@ -29,6 +29,7 @@ from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
 from sphflume.sea_state import (
+    SeaComponents,
     SpectrumPistonMotion,
     components_for,
     read_signal,
@@ -538,13 +539,7 @@ def _series_motion(case: Case, depth: float) -> SpectrumPistonMotion:
     low, high = (f / sea.peak_period for f in sea.frequency_range)
     t, value = read_signal(sea.file)
     components = series_components(t, value, sea.signal, depth, (low, high), case.fluid.gravity)
-    return SpectrumPistonMotion(
-        components,
-        depth=depth,
-        ramp_time=sea.ramp_periods * sea.peak_period,
-        period=sea.peak_period,
-        g=case.fluid.gravity,
-    )
+    return _sea_motion(case, components, depth)
 
 
 def _spectrum_motion(case: Case, depth: float) -> SpectrumPistonMotion:
@@ -560,6 +555,11 @@ def _spectrum_motion(case: Case, depth: float) -> SpectrumPistonMotion:
         count,
         sea.seed,
     )
+    return _sea_motion(case, components, depth)
+
+
+def _sea_motion(case: Case, components: SeaComponents, depth: float) -> SpectrumPistonMotion:
+    sea = case.wavemaker
     return SpectrumPistonMotion(
         components,
         depth=depth,

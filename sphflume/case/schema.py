@@ -287,40 +287,22 @@ class FlexiblePistonWavemaker(_PaddleWaves):
     wave_height: PositiveFloat = Field(description="Target wave height H (m).")
 
 
-def _around_the_peak(value: tuple[float, float]) -> tuple[float, float]:
-    low, high = value
-    if not low < 1.0 < high:
-        raise ValueError("low < 1 < high, in multiples of the peak frequency 1/Tp")
-    return value
+class _IrregularSea(Section):
+    """What every irregular sea from a piston has: its Hm0 and Tp, the band of frequencies
+    made, the ramp and the absorption."""
 
-
-class SpectrumPistonWavemaker(Section):
-    """A piston making an irregular sea from a JONSWAP spectrum (sphflume.sea_state)."""
-
-    kind: Literal["piston_spectrum"]
-    spectrum: Literal["jonswap"] = Field(
-        "jonswap", description='The spectrum\'s shape: "jonswap" (gamma = 1: Pierson-Moskowitz).'
-    )
     significant_wave_height: PositiveFloat = Field(
         description="Target spectral significant wave height Hm0 = 4 sqrt(m0) (m)."
     )
-    peak_period: PositiveFloat = Field(description="Target peak period Tp (s).")
-    gamma: Real = Field(3.3, ge=1.0, le=20.0, description="Peak enhancement factor.")
+    peak_period: PositiveFloat = Field(
+        description="Target peak period Tp (s): the ramp, the absorber's filters and the "
+        "analysis band take it."
+    )
     frequency_range: tuple[PositiveFloat, PositiveFloat] = Field(
         (0.5, 3.0),
         description="Lowest and highest frequency made, in multiples of the peak frequency "
-        "1/Tp (0 < low < 1 < high); the energy outside is not made (1 % at the default).",
-    )
-    components: int | None = Field(
-        None,
-        ge=10,
-        le=5000,
-        description="Number of frequency components, equally spaced over frequency_range; "
-        "the series repeats after components / ((high - low) / Tp) seconds (default: enough "
-        "not to repeat within run.duration, at least 200, at most 2000).",
-    )
-    seed: int = Field(
-        0, ge=0, description="Seed of the components' random phases: same seed, same sea."
+        "1/Tp (0 < low < 1 < high); the energy outside is not made (1 % of a JONSWAP sea's at "
+        "the default).",
     )
     ramp_periods: Real = Field(
         2.0, ge=0.0, le=20.0, description="Length of the smooth start, in peak periods."
@@ -335,7 +317,10 @@ class SpectrumPistonWavemaker(Section):
     @field_validator("frequency_range")
     @classmethod
     def _range_around_the_peak(cls, value: tuple[float, float]) -> tuple[float, float]:
-        return _around_the_peak(value)
+        low, high = value
+        if not low < 1.0 < high:
+            raise ValueError("low < 1 < high, in multiples of the peak frequency 1/Tp")
+        return value
 
     @property
     def period(self) -> float:
@@ -348,7 +333,28 @@ class SpectrumPistonWavemaker(Section):
         return self.significant_wave_height
 
 
-class SeriesPistonWavemaker(Section):
+class SpectrumPistonWavemaker(_IrregularSea):
+    """A piston making an irregular sea from a JONSWAP spectrum (sphflume.sea_state)."""
+
+    kind: Literal["piston_spectrum"]
+    spectrum: Literal["jonswap"] = Field(
+        "jonswap", description='The spectrum\'s shape: "jonswap" (gamma = 1: Pierson-Moskowitz).'
+    )
+    gamma: Real = Field(3.3, ge=1.0, le=20.0, description="Peak enhancement factor.")
+    components: int | None = Field(
+        None,
+        ge=10,
+        le=5000,
+        description="Number of frequency components, equally spaced over frequency_range; "
+        "the series repeats after components / ((high - low) / Tp) seconds (default: enough "
+        "not to repeat within run.duration, at least 200, at most 2000).",
+    )
+    seed: int = Field(
+        0, ge=0, description="Seed of the components' random phases: same seed, same sea."
+    )
+
+
+class SeriesPistonWavemaker(_IrregularSea):
     """A piston replaying a laboratory's signal from a CSV file (sphflume.sea_state)."""
 
     kind: Literal["piston_series"]
@@ -367,34 +373,11 @@ class SeriesPistonWavemaker(Section):
         description="The sea's Hm0 (m): for the wave checks, and Q* where no toe analysis "
         "measures it; validate warns when the signal's own differs by more than 10 %."
     )
-    peak_period: PositiveFloat = Field(
-        description="The sea's peak period Tp (s): the ramp, the absorber's filters and the "
-        "analysis band take it."
-    )
     frequency_range: tuple[PositiveFloat, PositiveFloat] = Field(
         (0.3, 4.0),
         description="The signal's components kept, in multiples of 1/Tp (0 < low < 1 < high): "
         "below, a paddle would need ever larger strokes for ever longer waves.",
     )
-    ramp_periods: Real = Field(
-        2.0, ge=0.0, le=20.0, description="Length of the smooth start, in peak periods."
-    )
-    absorption: Literal["none", "active"] = Field(
-        "active", description='As for piston_spectrum: "active" (the default) or "none".'
-    )
-
-    @field_validator("frequency_range")
-    @classmethod
-    def _range_around_the_peak(cls, value: tuple[float, float]) -> tuple[float, float]:
-        return _around_the_peak(value)
-
-    @property
-    def period(self) -> float:
-        return self.peak_period
-
-    @property
-    def wave_height(self) -> float:
-        return self.significant_wave_height
 
 
 IRREGULAR_WAVEMAKERS = (SpectrumPistonWavemaker, SeriesPistonWavemaker)
