@@ -422,11 +422,28 @@ class WaveAnalysis(Section):
     end: PositiveFloat | None = Field(
         None, description="End of the window (s); default: the run's."
     )
+    waves: tuple[Whole, Whole] | None = Field(
+        None,
+        description="The window as waves [first, last] instead of an end: from the up-crossing "
+        "that starts wave first to the one that ends wave last, counting the zero up-crossing "
+        "waves at the first gauge from start (or its default).",
+    )
     segment_seconds: PositiveFloat | None = Field(
         None,
         description="Length of the Welch spectrum's segments (s); default: 20 peak periods "
         "(the whole window if shorter; 8 half-overlapping segments if that is longer).",
     )
+
+    @model_validator(mode="after")
+    def _end_or_waves(self) -> WaveAnalysis:
+        if self.waves is not None:
+            if self.end is not None:
+                raise ValueError("give end or waves, not both")
+            if not 1 <= self.waves[0] <= self.waves[1]:
+                raise ValueError(
+                    f"waves must be [first, last], 1 <= first <= last, got {self.waves}"
+                )
+        return self
 
 
 class Overtopping(Section):

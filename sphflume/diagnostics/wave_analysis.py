@@ -18,7 +18,7 @@ from sphflume.build import Setup, wave_numbers
 from sphflume.case.schema import IRREGULAR_WAVEMAKERS, WaveAnalysis
 from sphflume.diagnostics.spectral import DEFAULT_SEGMENTS, spectral_statistics, welch_spectrum
 from sphflume.diagnostics.spectral_split import spacing_warnings, split_spectra
-from sphflume.diagnostics.waves import sea_statistics
+from sphflume.diagnostics.waves import sea_statistics, up_crossings
 from sphflume.output.series import CsvSeries
 from sphflume.wavemaker import wavenumber
 
@@ -122,6 +122,11 @@ def array_warnings(setup: Setup, analysis: WaveAnalysis) -> list[str]:
     return [f"wave_analysis {analysis.name!r}: {text}" for text in found]
 
 
+def _finite(t: np.ndarray, eta: np.ndarray, t0: float) -> tuple[np.ndarray, np.ndarray]:
+    keep = (t >= t0) & np.isfinite(eta)
+    return t[keep], eta[keep]
+
+
 def _positions(setup: Setup, analysis: WaveAnalysis) -> list[float]:
     where = {gauge.name: gauge.x for gauge in setup.case.gauges}
     return [where[name] for name in analysis.gauges]
@@ -131,13 +136,24 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
     x = _positions(setup, analysis)
     t0 = analysis.start if analysis.start is not None else default_start(setup, x)
     t1 = analysis.end if analysis.end is not None else float(t[-1])
-    entry: dict[str, Any] = {
-        "name": analysis.name,
-        "gauges": list(analysis.gauges),
-        "x_m": x,
-        "window": {"t_start_s": t0, "t_end_s": min(t1, float(t[-1]))},
-        "target": target(setup),
-    }
+    entry: dict[str, Any] = {"name": analysis.name, "gauges": list(analysis.gauges), "x_m": x}
+    level = None  # the up-crossings' level at the first gauge: a window of waves fixes it
+    if analysis.waves is not None:
+        t_first, eta_first = _finite(t, gauges.column(analysis.gauges[0]), t0)
+        level = float(np.mean(eta_first)) if eta_first.size else 0.0
+        crossings = up_crossings(t_first, eta_first, level)
+        first, last = analysis.waves
+        if crossings.size < last + 1:
+            entry["error"] = (
+                f"the record holds {max(crossings.size - 1, 0)} whole waves at "
+                f"{analysis.gauges[0]} after t = {t0:.4g} s; the window needs {last}"
+            )
+            return entry
+        t0, t1 = float(crossings[first - 1]), float(crossings[last])
+    entry["window"] = {"t_start_s": t0, "t_end_s": min(t1, float(t[-1]))}
+    if analysis.waves is not None:
+        entry["window"]["waves"] = list(analysis.waves)
+    entry["target"] = target(setup)
     inside = (t >= t0) & (t <= t1)
     records = np.array([gauges.column(name)[inside] for name in analysis.gauges])
     frequencies = band(setup)
@@ -150,10 +166,12 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
     entry["spectrum"] = spectra[0].settings() | {"band_hz": frequencies}
     entry["statistics"] = {
         name: {
-            "zero_crossing": sea_statistics(t[inside], record, t0, t1).as_dict(),
+            "zero_crossing": sea_statistics(  # the whole record: waves that start at t0 count
+                t, gauges.column(name), t0, t1, level if name == analysis.gauges[0] else None
+            ).as_dict(),
             "spectral": spectral_statistics(spectrum, frequencies).as_dict(),
         }
-        for name, record, spectrum in zip(analysis.gauges, records, spectra, strict=True)
+        for name, spectrum in zip(analysis.gauges, spectra, strict=True)
     }
     if len(x) > 1:
         split = split_spectra(

@@ -18,21 +18,25 @@ class WaveStatistics:
     waves: int
 
 
-def up_crossings(t: np.ndarray, eta: np.ndarray) -> np.ndarray:
-    """Times where eta - mean(eta) crosses zero upwards, linearly interpolated."""
-    level = eta - np.nanmean(eta)
+def up_crossings(t: np.ndarray, eta: np.ndarray, level: float | None = None) -> np.ndarray:
+    """Times where eta crosses ``level`` (default: its mean) upwards, linearly interpolated."""
+    level = eta - (np.nanmean(eta) if level is None else level)
     k = np.flatnonzero((level[:-1] <= 0.0) & (level[1:] > 0.0))
     fraction = -level[k] / (level[k + 1] - level[k])
     return t[k] + fraction * (t[k + 1] - t[k])
 
 
 def _individual_waves(
-    t: np.ndarray, eta: np.ndarray, t0: float, t1: float
+    t: np.ndarray, eta: np.ndarray, t0: float, t1: float, level: float | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Crest-to-trough height and period of each full up-crossing wave in [t0, t1]."""
-    inside = (t >= t0) & (t <= t1) & np.isfinite(eta)
+    """Crest-to-trough height and period of each full up-crossing wave in [t0, t1] (a wave
+    that starts or ends on t0 or t1 is in: the samples a step beyond them are read)."""
+    step = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    inside = (t >= t0 - step) & (t <= t1 + step) & np.isfinite(eta)
     t, eta = t[inside], eta[inside]
-    crossings = up_crossings(t, eta)
+    crossings = up_crossings(t, eta, level)
+    tolerance = 1e-9 * max(1.0, abs(t1))
+    crossings = crossings[(crossings >= t0 - tolerance) & (crossings <= t1 + tolerance)]
     if crossings.size < 2:
         return np.empty(0), np.empty(0)
     heights = [
@@ -73,9 +77,12 @@ class SeaStatistics:
         }
 
 
-def sea_statistics(t: np.ndarray, eta: np.ndarray, t0: float, t1: float) -> SeaStatistics:
-    """H1/3, T1/3, Hmax and Tm of the full up-crossing waves in [t0, t1] (NaN for none)."""
-    heights, periods = _individual_waves(t, eta, t0, t1)
+def sea_statistics(
+    t: np.ndarray, eta: np.ndarray, t0: float, t1: float, level: float | None = None
+) -> SeaStatistics:
+    """H1/3, T1/3, Hmax and Tm of the full up-crossing waves in [t0, t1] (NaN for none), the
+    waves by up-crossings of ``level`` (default: the mean over the window)."""
+    heights, periods = _individual_waves(t, eta, t0, t1, level)
     if heights.size == 0:
         return SeaStatistics(math.nan, math.nan, math.nan, math.nan, 0)
     highest = np.argsort(heights)[::-1][: max(1, heights.size // 3)]

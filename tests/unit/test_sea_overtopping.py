@@ -92,3 +92,23 @@ def test_without_a_toe_analysis_the_target_sea_is_taken_and_said(tmp_path) -> No
     assert block["mean_discharge_m2_s"] == pytest.approx(0.05 / (420.0 - 0.1 - t0), rel=1e-3)
     with pytest.raises(ValueError, match="a window of waves is for regular waves"):
         line_summary(setup, line, None, waves=(2, 20))
+
+
+def test_a_window_of_waves_runs_from_up_crossing_to_up_crossing(tmp_path) -> None:
+    from sphflume.diagnostics.wave_analysis import wave_analysis_block
+    from sphflume.diagnostics.waves import up_crossings
+
+    analysis = 'wave_analysis=[{name="toe", gauges=["toe"], start=20.0, waves=[3, 50]}]'
+    setup = build_setup(read_case(CASE, ["run.duration=420.0", analysis]))
+    gauges, _ = _gauges(tmp_path, setup, ["toe", "toe_b", "toe_c"])
+    (entry,) = wave_analysis_block(setup, gauges)
+    t, eta = gauges.column("t"), gauges.column("toe")
+    crossings = up_crossings(t[t >= 20.0], eta[t >= 20.0])
+    assert entry["window"]["t_start_s"] == pytest.approx(crossings[2])
+    assert entry["window"]["t_end_s"] == pytest.approx(crossings[50])
+    assert entry["window"]["waves"] == [3, 50]
+    assert entry["statistics"]["toe"]["zero_crossing"]["waves"] == 48
+    too_many = 'wave_analysis=[{name="toe", gauges=["toe"], waves=[3, 5000]}]'
+    setup = build_setup(read_case(CASE, ["run.duration=420.0", too_many]))
+    (entry,) = wave_analysis_block(setup, gauges)
+    assert "the window needs 5000" in entry["error"]
