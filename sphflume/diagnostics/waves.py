@@ -27,11 +27,17 @@ def up_crossings(t: np.ndarray, eta: np.ndarray, level: float | None = None) -> 
 
 
 def _individual_waves(
-    t: np.ndarray, eta: np.ndarray, t0: float, t1: float, level: float | None = None
+    t: np.ndarray,
+    eta: np.ndarray,
+    t0: float,
+    t1: float,
+    level: float | None = None,
+    edges: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Crest-to-trough height and period of each full up-crossing wave in [t0, t1] (a wave
-    that starts or ends on t0 or t1 is in: the samples a step beyond them are read)."""
-    step = float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    """Crest-to-trough height and period of each full up-crossing wave in [t0, t1]; with
+    ``edges``, a wave that starts or ends on t0 or t1 is in (the samples a step beyond them
+    are read), as a window of waves from up-crossing to up-crossing needs."""
+    step = float(np.median(np.diff(t))) if edges and t.size > 1 else 0.0
     inside = (t >= t0 - step) & (t <= t1 + step) & np.isfinite(eta)
     t, eta = t[inside], eta[inside]
     crossings = up_crossings(t, eta, level)
@@ -82,7 +88,7 @@ def sea_statistics(
 ) -> SeaStatistics:
     """H1/3, T1/3, Hmax and Tm of the full up-crossing waves in [t0, t1] (NaN for none), the
     waves by up-crossings of ``level`` (default: the mean over the window)."""
-    heights, periods = _individual_waves(t, eta, t0, t1, level)
+    heights, periods = _individual_waves(t, eta, t0, t1, level, edges=True)
     if heights.size == 0:
         return SeaStatistics(math.nan, math.nan, math.nan, math.nan, 0)
     highest = np.argsort(heights)[::-1][: max(1, heights.size // 3)]
