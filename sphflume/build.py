@@ -379,6 +379,13 @@ def _signal_problems(case: Case) -> list[Problem]:
     return []
 
 
+def _height_key(wavemaker: Any) -> str:
+    """The case key that sets the wave's size: what a refusal of its size names."""
+    if isinstance(wavemaker, IRREGULAR_WAVEMAKERS):
+        return "significant_wave_height"
+    return "stroke" if getattr(wavemaker, "stroke", None) is not None else "wave_height"
+
+
 def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
     """A wave higher than the water is deep, or beyond the breaking limit, is refused."""
     signal = _signal_problems(case)
@@ -391,9 +398,9 @@ def _wave_problems(case: Case, profile: FlumeProfile) -> list[Problem]:
     if waves is None:
         return []
     wavemaker = case.wavemaker
-    key = "wave_height" if wavemaker.wave_height is not None else "stroke"
+    key = _height_key(wavemaker)
     given = getattr(wavemaker, key)
-    implied = "" if key == "wave_height" else f" (the stroke makes H = {waves.height:.4g} m)"
+    implied = "" if key != "stroke" else f" (the stroke makes H = {waves.height:.4g} m)"
     problems = [
         Problem(f"wavemaker.{key}", given, f"H{implied} must be {reason}")
         for reason in limits.refusals(waves)
@@ -423,7 +430,7 @@ def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Prob
         length = profile.x_end - profile.x_start
         flat = _flat_length(profile)
         if travel - 2.0 * h < length and not travel - h < flat:
-            key = "stroke" if getattr(wavemaker, "stroke", None) is not None else "wave_height"
+            key = _height_key(wavemaker)
             allowed = (
                 f"smaller: the paddle would move {travel - 2.0 * h:.4g} m forward, into the "
                 f"bed slope that starts {flat:.4g} m from it (allow h = {h:.3g} m of clearance)"
@@ -431,7 +438,7 @@ def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Prob
             )
             problems.append(Problem(f"wavemaker.{key}", getattr(wavemaker, key), allowed))
         if not travel - 2.0 * h < length:
-            key = "stroke" if getattr(wavemaker, "stroke", None) is not None else "wave_height"
+            key = _height_key(wavemaker)
             allowed = (
                 f"smaller: the paddle would move {travel - 2.0 * h:.4g} m, "
                 f"more than the flume length {length:.4g} m"

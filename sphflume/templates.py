@@ -35,6 +35,50 @@ TEMPLATES: dict[str, dict[str, Any]] = {
         "output": {"snapshot_interval": 0.5, "probe_interval": 0.02},
         "run": {"duration": 40.0},
     },
+    "irregular_flume": {
+        "case": {
+            "name": "irregular_flume",
+            "description": "A JONSWAP sea from an absorbing piston over a 1:10 beach onto a 1:3 "
+            "structure (Saville's configuration 1 layout), EurOtop from the toe array.",
+        },
+        "fluid": {"density": 1000.0, "sound_speed_coefficient": 10.0},
+        "flume": {
+            "water_depth": 3.0,
+            "shape": {
+                "kind": "beach_structure",
+                "flat_length": 2.1,
+                "beach_slope": 0.1,
+                "toe_depth": 0.75,
+                "structure_slope": 1.0 / 3.0,
+                "crest_freeboard": 0.5,
+                "crest_width": 1.0,
+                "basin_length": 3.0,
+                "basin_depth": 2.0,
+                "basin_drains": True,
+                "basin_returns": True,
+            },
+        },
+        "numerics": {"particle_spacing": 0.1, "cfl": 0.2},
+        "viscosity": {"kind": "laminar_sps"},
+        "walls": {"kind": "dynamic"},
+        "wavemaker": {
+            "kind": "piston_spectrum",
+            "significant_wave_height": 1.0,
+            "peak_period": 4.73,
+            "gamma": 3.3,
+            "seed": 2,  # the paddle's largest excursion is the sea's: some seeds need more room
+        },
+        "gauges": [
+            {"name": "toe", "x": 24.6},
+            {"name": "toe_b", "x": 23.35},
+            {"name": "toe_c", "x": 21.2},
+        ],
+        "wave_analysis": [{"name": "toe", "gauges": ["toe", "toe_b", "toe_c"]}],
+        "overtopping": {},
+        "stability": {"density_error_limit": 0.3},
+        "output": {"snapshot_interval": 2.0, "probe_interval": 0.05},
+        "run": {"duration": 460.0},
+    },
     "dam_break": {
         "case": {
             "name": "dam_break",
