@@ -58,7 +58,13 @@ TEMPLATES: dict[str, dict[str, Any]] = {
                 "basin_returns": True,
             },
         },
-        "numerics": {"particle_spacing": 0.1, "cfl": 0.2},
+        # delta-SPH: with the default Shepard filter the water swells over a long run
+        # (docs/validation/water_swelling.md)
+        "numerics": {
+            "particle_spacing": 0.1,
+            "cfl": 0.2,
+            "density_treatment": {"kind": "delta_sph", "delta": 0.1},
+        },
         "viscosity": {"kind": "laminar_sps"},
         "walls": {"kind": "dynamic"},
         "wavemaker": {
