@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
@@ -359,8 +359,28 @@ def beach_flumes(draw: st.DrawFn) -> tuple[Flume, float]:
     return Flume(water_depth=d, shape=shape), dx
 
 
+GENTLE_COARSE_BEACH = (  # hypothesis's counterexample to the area bound without the scatter
+    Flume(
+        water_depth=1.0,
+        shape=BeachStructureShape(
+            kind="beach_structure",
+            flat_length=0.625,
+            beach_slope=0.0625,
+            toe_depth=0.125,
+            structure_slope=1.0,
+            crest_freeboard=1.0,
+            crest_width=1.0,
+            basin_length=1.0,
+            basin_depth=1.0,
+        ),
+    ),
+    0.25,
+)
+
+
 @settings(max_examples=40, deadline=None)
 @given(flume_dx=beach_flumes(), moving=st.booleans())
+@example(flume_dx=GENTLE_COARSE_BEACH, moving=False)
 def test_random_beach_flumes(flume_dx: tuple[Flume, float], moving: bool) -> None:
     flume, dx = flume_dx
     profile = make_profile(flume)
@@ -372,7 +392,15 @@ def test_random_beach_flumes(flume_dx: tuple[Flume, float], moving: bool) -> Non
     assert np.all((z < geo.d) & (x > 0.0) & (x < geo.x_swl + 1e-12))
     assert segment_distance(x, z, geo.solid_lines()).min() >= 0.5 * dx * TIGHT
     assert min_pair_distance(x, z, dx) >= dx * TIGHT
-    assert abs(len(x) * dx * dx - geo.water_area()) <= 0.5 * dx * geo.wetted_perimeter() + 1e-9
+    # the particles keep 0.5 dx from the walls, so they miss a band that deep along the
+    # wetted perimeter on average; over a slope each column's lowest row falls anywhere in
+    # a dx step above that band, so the columns add up to a dx^2 / sqrt(12) scatter each
+    # (3 standard deviations allowed; hypothesis found a 1:16 beach at dx = d / 4 where the
+    # mean alone was exceeded by 1.5 %)
+    columns = geo.x_swl / dx
+    scatter = 3.0 * dx * dx * math.sqrt(columns / 12.0)
+    lost = abs(len(x) * dx * dx - geo.water_area())
+    assert lost <= 0.5 * dx * geo.wetted_perimeter() + scatter
     assert (lattice.count["paddle"] > 0) == moving
 
 
