@@ -4,6 +4,18 @@ from __future__ import annotations
 
 from typing import Any
 
+SAVILLE_1_SHAPE: dict[str, Any] = {  # Saville's configuration 1 layout
+    "kind": "beach_structure",
+    "flat_length": 2.1,
+    "beach_slope": 0.1,
+    "toe_depth": 0.75,
+    "structure_slope": 1.0 / 3.0,
+    "crest_freeboard": 0.5,
+    "crest_width": 1.0,
+    "basin_length": 3.0,
+    "basin_depth": 2.0,
+}
+
 TEMPLATES: dict[str, dict[str, Any]] = {
     "wave_flume": {
         "case": {
@@ -14,17 +26,7 @@ TEMPLATES: dict[str, dict[str, Any]] = {
         "fluid": {"density": 1000.0, "sound_speed_coefficient": 10.0},
         "flume": {
             "water_depth": 3.0,
-            "shape": {
-                "kind": "beach_structure",
-                "flat_length": 2.1,
-                "beach_slope": 0.1,
-                "toe_depth": 0.75,
-                "structure_slope": 1.0 / 3.0,
-                "crest_freeboard": 0.5,
-                "crest_width": 1.0,
-                "basin_length": 3.0,
-                "basin_depth": 2.0,
-            },
+            "shape": SAVILLE_1_SHAPE,
         },
         "numerics": {"particle_spacing": 0.05, "cfl": 0.2},
         "viscosity": {"kind": "laminar_sps"},
@@ -44,19 +46,7 @@ TEMPLATES: dict[str, dict[str, Any]] = {
         "fluid": {"density": 1000.0, "sound_speed_coefficient": 10.0},
         "flume": {
             "water_depth": 3.0,
-            "shape": {
-                "kind": "beach_structure",
-                "flat_length": 2.1,
-                "beach_slope": 0.1,
-                "toe_depth": 0.75,
-                "structure_slope": 1.0 / 3.0,
-                "crest_freeboard": 0.5,
-                "crest_width": 1.0,
-                "basin_length": 3.0,
-                "basin_depth": 2.0,
-                "basin_drains": True,
-                "basin_returns": True,
-            },
+            "shape": {**SAVILLE_1_SHAPE, "basin_drains": True, "basin_returns": True},
         },
         # delta-SPH: with the default Shepard filter the water swells over a long run
         # (docs/validation/water_swelling.md)
