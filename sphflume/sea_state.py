@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -47,7 +48,7 @@ __all__ = [
 _SIGMA_BELOW, _SIGMA_ABOVE = 0.07, 0.09
 _QUADRATURE_POINTS = 40_001
 _QUADRATURE_RANGE = (0.2, 40.0)  # times fp: the shape is below 1e-100 under 0.2 fp
-_EXCURSION_SAMPLES_PER_PERIOD = 40
+_EXCURSION_SAMPLES_PER_PERIOD = 160  # 1 - cos(pi/160): 0.02 % at fp, 0.2 % at 3 fp
 DEFAULT_COMPONENTS = (200, 2000)  # the fewest and the most when the count is not given
 
 
@@ -303,17 +304,23 @@ class SpectrumPistonMotion:
         value, rate, _ = self._sums(t)
         return _like_z(np.float64(r_dot * value + r * rate), z)
 
-    @property
+    @cached_property
     def excursion(self) -> float:
         """The largest displacement from rest [m]: the largest of the unramped sum over one
-        repeat of the series, sampled 40 times a peak period (the ramp only scales it down)."""
+        repeat of the series (the ramp only scales it down), sampled at least 160 times a
+        peak period by an inverse FFT (the frequencies are multiples of the spacing)."""
         c = self.components
-        t = np.arange(0.0, c.repeat_time, self.period / _EXCURSION_SAMPLES_PER_PERIOD)
-        largest = 0.0
-        for block in np.array_split(t, max(1, t.size // 2048)):
-            angles = np.multiply.outer(block, c.omega) + c.phase
-            largest = max(largest, float(np.max(np.abs(np.sin(angles) @ self._stroke_amplitude))))
-        return largest
+        k = np.rint(c.frequency / c.spacing).astype(np.int64)
+        samples = max(
+            int(
+                2
+                ** math.ceil(math.log2(_EXCURSION_SAMPLES_PER_PERIOD * c.repeat_time / self.period))
+            ),
+            int(2 * k.max() + 2),
+        )
+        spectrum = np.zeros(samples, dtype=complex)
+        np.add.at(spectrum, k, self._stroke_amplitude * np.exp(1j * c.phase))
+        return float(np.max(np.abs(np.fft.ifft(spectrum).imag * samples)))
 
     def elevation(self, t: float, gain: float) -> float:
         """The target sea at the paddle (each component's own transfer: ``gain`` is not used)."""
