@@ -285,7 +285,16 @@ class SpectrumPistonMotion:
         object.__setattr__(self, "_stroke_amplitude", self.components.amplitude / transfer)
 
     def _sums(self, t: float) -> tuple[float, float, float]:
-        """sum (a/m) sin, sum (a/m) omega cos and sum a cos at ``t``, without the ramp."""
+        """sum (a/m) sin, sum (a/m) omega cos and sum a cos at ``t``, without the ramp; the
+        last time's kept, as a step asks for displacement, velocity and elevation at one t."""
+        last = self.__dict__.get("_last_sums")
+        if last is not None and last[0] == t:
+            return last[1]
+        sums = self._evaluate(t)
+        self.__dict__["_last_sums"] = (t, sums)
+        return sums
+
+    def _evaluate(self, t: float) -> tuple[float, float, float]:
         angles = self.components.omega * t + self.components.phase
         sin, cos = np.sin(angles), np.cos(angles)
         amplitude = self._stroke_amplitude
