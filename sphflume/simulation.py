@@ -28,7 +28,7 @@ from sphflume.build import (
     make_physics,
     wave_numbers,
 )
-from sphflume.case.schema import ShepardFilter
+from sphflume.case.schema import MLSFilter, ShepardFilter
 from sphflume.checkpoint import (
     CHECKPOINT,
     FAILED_CHECKPOINT,
@@ -52,13 +52,15 @@ from sphflume.physics.walls import DynamicWalls, wall_reach2
 from sphflume.sph.kernels import make_kernel, support_radius
 from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
 from sphflume.sph.rates import (
+    MLSPass,
     Particles,
     Physics,
+    ShepardPass,
     _for_each_particle,
     allocate_rates,
     equation_of_state,
     evaluate_rates,
-    shepard_filter,
+    filter_density,
 )
 from sphflume.stability import Unstable, make_monitor
 from sphflume.threads import (
@@ -106,7 +108,7 @@ class Model:
         *,
         cfl: float,
         integrator: str,
-        shepard_interval: int,
+        density_filter: tuple[Any, int] | None = None,
         bed_z: float,
         drain_zone: tuple[float, float] | None = None,
         return_zone: tuple[float, float] | None = None,
@@ -128,7 +130,8 @@ class Model:
             predict=scheduled(CHUNK_PARTICLES, scheme.predict),
             finish=scheduled(CHUNK_PARTICLES, scheme.finish),
         )
-        self.shepard_interval = shepard_interval
+        # (the filter's pass, its interval in steps) or None
+        self.density_filter = density_filter
         self.motion = motion
         # the search reaches the kernel support and the repulsive walls' slightly longer range
         self.radius = max(support_radius(physics.kernel), math.sqrt(wall_reach2(physics.walls)))
@@ -305,20 +308,22 @@ class Model:
         return self.steps % REORDER_INTERVAL == 0
 
     def filter_density(self) -> None:
-        """The Shepard filter on the present state."""
+        """The case's density filter (Shepard or MLS) on the present state."""
         start, index = self._neighbours(self.particles)
-        shepard_filter(self.physics, self.particles, start, index, self.rates)
+        filter_density(
+            self.density_filter[0], self.physics, self.particles, start, index, self.rates
+        )
         self.rates_current = False
 
     def rates_and_timestep(self, t: float) -> float:
-        """Rates at the current state and the stable step; applies the Shepard filter when due.
+        """Rates at the current state and the stable step; applies the density filter when due.
 
         A one-evaluation scheme reuses the rates the previous step evaluated at its end state,
         except where they are stale (filtered densities, a re-sort) or a fresh evaluation is
         due: every REORDER_INTERVAL steps, as DualSPHysics's Verlet corrects every 40.
         """
         p = self.particles
-        if self.shepard_interval and self.steps > 0 and self.steps % self.shepard_interval == 0:
+        if self.density_filter and self.steps > 0 and self.steps % self.density_filter[1] == 0:
             self.filter_density()
         if self.scheme.evaluations == 2 or self.fresh or not self.rates_current:
             start, index = self._neighbours(p)
@@ -394,12 +399,21 @@ def make_model(setup: Setup) -> Model:
         paddle_motion(setup),
         cfl=numerics.cfl,
         integrator=numerics.integrator,
-        shepard_interval=treatment.interval if isinstance(treatment, ShepardFilter) else 0,
+        density_filter=density_filter(treatment),
         bed_z=float(setup.profile.bed[0, 1]),
         drain_zone=setup.drain_zone,
         return_zone=setup.return_zone,
         spacing=setup.dx,
     )
+
+
+def density_filter(treatment: Any) -> tuple[Any, int] | None:
+    """The filter pass and its interval in steps of a periodic density re-initialisation."""
+    if isinstance(treatment, ShepardFilter):
+        return ShepardPass(), treatment.interval
+    if isinstance(treatment, MLSFilter):
+        return MLSPass(), treatment.interval
+    return None
 
 
 def paddle_motion(setup: Setup) -> Any:
@@ -485,7 +499,7 @@ def exercise_kernels(setup: Setup) -> None:
     )
     dt = model.rates_and_timestep(0.0)
     model.advance(0.0, min(dt, 1e-6))
-    if model.shepard_interval:
+    if model.density_filter:
         model.filter_density()
     model.reorder()
 

@@ -319,6 +319,22 @@ def shepard_density(g: PairGeometry, pairs, rho, m, w0: float) -> np.ndarray:
     return mass / volume
 
 
+def mls_density(g: PairGeometry, pairs, rho, m, w0: float) -> np.ndarray:
+    """sum_j m_j W_ij (b0 + b1 x_ij + b2 z_ij), A b = (1, 0, 0) with
+    A = sum_j (m_j/rho_j) W_ij (1, x_ij, z_ij)(1, x_ij, z_ij)^T, over the pairs plus the particle
+    itself (W(0)), by a linear solve per particle."""
+    out = np.empty(rho.size)
+    for i in range(rho.size):
+        j = np.flatnonzero(pairs[i])
+        basis = np.vstack([np.ones(j.size + 1), np.r_[0.0, g.rx[i, j]], np.r_[0.0, g.rz[i, j]]])
+        weight = np.r_[w0, g.w[i, j]]
+        volume = np.r_[m[i] / rho[i], m[j] / rho[j]] * weight
+        moments = (basis * volume) @ basis.T
+        b = np.linalg.solve(moments, np.array([1.0, 0.0, 0.0]))
+        out[i] = np.sum(np.r_[m[i], m[j]] * weight * (b @ basis))
+    return out
+
+
 def monaghan_kos_timestep(h, cfl, fluid, ax, az, c, mu, evolves) -> float:
     """CFL min(min_fluid sqrt(h/|F_a|), min_evolving h/(c_a + mu_max_a)), as in timestep.py
     (F with gravity, the local sound speed c_a); a particle with F = 0 sets no force limit."""

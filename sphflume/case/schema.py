@@ -172,6 +172,11 @@ class ShepardFilter(Section):
     interval: Whole = Field(30, ge=1, le=10000, description="Re-initialise density every N steps.")
 
 
+class MLSFilter(Section):
+    kind: Literal["mls"]
+    interval: Whole = Field(30, ge=1, le=10000, description="Re-initialise density every N steps.")
+
+
 class DeltaSPH(Section):
     kind: Literal["delta_sph"]
     delta: Real = Field(0.1, gt=0.0, le=1.0, description="Density diffusion coefficient (-).")
@@ -182,7 +187,7 @@ class NoDensityTreatment(Section):
 
 
 DensityTreatment = Annotated[
-    ShepardFilter | DeltaSPH | NoDensityTreatment, Field(discriminator="kind")
+    ShepardFilter | MLSFilter | DeltaSPH | NoDensityTreatment, Field(discriminator="kind")
 ]
 
 
@@ -218,7 +223,8 @@ class Numerics(Section):
     )
     density_treatment: DensityTreatment = Field(
         default_factory=lambda: ShepardFilter(kind="shepard"),
-        description="Shepard filter every N steps, delta-SPH diffusion, or none.",
+        description="Shepard or first-order MLS filter every N steps, delta-SPH diffusion, or "
+        "none.",
     )
 
 

@@ -1,4 +1,4 @@
-"""The assembled neighbour loops: strain rate, momentum and continuity rates, Shepard filter.
+"""The assembled neighbour loops: strain rate, momentum and continuity rates, density filters.
 
 Every loop gathers over a CSR neighbour list (each particle sums its own neighbours in a fixed
 order), so results do not depend on the thread count. Which physics runs is decided by the term
@@ -145,6 +145,10 @@ class RatesPass(NamedTuple):
 
 class ShepardPass(NamedTuple):
     """Shepard-filtered density into ``rates.rho_filtered``."""
+
+
+class MLSPass(NamedTuple):
+    """Moving-least-squares (first-order) filtered density into ``rates.rho_filtered``."""
 
 
 @fast_role
@@ -426,6 +430,70 @@ def _shepard_density(pass_, physics, particles, start, index, rates, first, last
         rho_filtered[i] = mass / volume
 
 
+# Below this det(A) / A_00^3 (A the MLS moment matrix, offsets in units of h) a particle's
+# neighbours are too nearly on a line to fit a plane through (a jet one particle thick, a lone
+# droplet); it falls back to the Shepard weight. A full neighbourhood has about 5e-3 with
+# every kernel here at h = 1.3-2 dx, the top row of a free surface about 2e-3.
+MLS_SINGULAR = 1e-5
+
+
+@particle_pass.implements(MLSPass)
+def _mls_density(pass_, physics, particles, start, index, rates, first, last):
+    """MLS filter of fluid densities (Dilts 1999; Colagrossi & Landrini 2003, SPHysics's other
+    filter): rho_i = sum_j m_j W_ij^MLS with W_ij^MLS = (b0 + b1 x_ij + b2 z_ij) W_ij and
+    A b = (1, 0, 0), A = sum_j (m_j/rho_j) W_ij (1, x_ij, z_ij)(1, x_ij, z_ij)^T, j including
+    i and only the neighbours the Shepard filter takes. It reproduces a density linear in x and
+    z exactly, also where the kernel is cut by the free surface, so that it leaves the
+    hydrostatic density of still water alone; the Shepard filter, exact for a uniform one only,
+    raises a surface particle's density to its neighbours' mean below it, and the pressure that
+    gives lifts the surface a little at each filtering."""
+    x = particles.x
+    z = particles.z
+    rho = particles.rho
+    m = particles.m
+    kind = particles.kind
+    rho_filtered = rates.rho_filtered
+    r_max = support_radius(physics.kernel)
+    r2_max = r_max * r_max
+    inv_h = 1.0 / physics.h
+    w0 = kernel_value(physics.kernel, 0.0)
+    for i in range(first, last):
+        if kind[i] != FLUID:
+            rho_filtered[i] = rho[i]
+            continue
+        a00 = m[i] / rho[i] * w0
+        a01 = a02 = a11 = a12 = a22 = 0.0
+        m0 = m[i] * w0
+        m1 = m2 = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = np.uint64(index[k])
+            dx, dz = x[i] - x[j], z[i] - z[j]
+            r2 = dx * dx + dz * dz
+            if r2 >= r2_max or not interacts_as_fluid(physics.walls, kind[j]):
+                continue
+            wij = kernel_value(physics.kernel, math.sqrt(r2))
+            sx, sz = dx * inv_h, dz * inv_h
+            vw = m[j] / rho[j] * wij
+            mw = m[j] * wij
+            a00 += vw
+            a01 += vw * sx
+            a02 += vw * sz
+            a11 += vw * sx * sx
+            a12 += vw * sx * sz
+            a22 += vw * sz * sz
+            m0 += mw
+            m1 += mw * sx
+            m2 += mw * sz
+        c00 = a11 * a22 - a12 * a12
+        c01 = a02 * a12 - a01 * a22
+        c02 = a01 * a12 - a02 * a11
+        det = a00 * c00 + a01 * c01 + a02 * c02
+        if det <= MLS_SINGULAR * a00 * a00 * a00:
+            rho_filtered[i] = m0 / a00  # the Shepard filter
+        else:
+            rho_filtered[i] = (c00 * m0 + c01 * m1 + c02 * m2) / det
+
+
 # Particles per task of the parallel driver: enough to amortise a task's taking its arrays out of
 # their tuples, few enough to leave hundreds of tasks to balance between threads.
 BLOCK = 64
@@ -476,10 +544,22 @@ def equation_of_state(physics: Physics, particles: Particles, rates: Rates) -> N
     run_pass(EquationOfStatePass(), physics, particles, empty, empty.astype(np.int32), rates)
 
 
+def filter_density(
+    pass_: NamedTuple, physics: Physics, particles: Particles, start, index, rates: Rates
+) -> None:
+    """Re-initialise the fluid densities by a filter pass (ShepardPass or MLSPass)."""
+    run_pass(pass_, physics, particles, start, index, rates)
+    particles.rho[:] = rates.rho_filtered
+
+
 def shepard_filter(physics: Physics, particles: Particles, start, index, rates: Rates) -> None:
     """Re-initialise the density of every particle that carries one by the Shepard filter."""
-    run_pass(ShepardPass(), physics, particles, start, index, rates)
-    particles.rho[:] = rates.rho_filtered
+    filter_density(ShepardPass(), physics, particles, start, index, rates)
+
+
+def mls_filter(physics: Physics, particles: Particles, start, index, rates: Rates) -> None:
+    """Re-initialise the fluid densities by the first-order MLS filter."""
+    filter_density(MLSPass(), physics, particles, start, index, rates)
 
 
 def evaluate_rates(

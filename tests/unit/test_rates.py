@@ -33,6 +33,7 @@ from sphflume.sph.rates import (
     Rates,
     allocate_rates,
     evaluate_rates,
+    mls_filter,
     shepard_filter,
 )
 from tests import naive
@@ -405,6 +406,73 @@ def test_shepard_filter_keeps_a_uniform_interior_at_rho0(walls: str) -> None:
         np.testing.assert_allclose(particles.rho[fluid], RHO0, rtol=1e-14)
     else:  # the denser wall particles pull the fluid near them up
         assert np.all(particles.rho[near] > RHO0)
+
+
+# ---------------------------------------------------------------------------------------------
+# MLS filter
+
+
+@pytest.mark.parametrize(
+    ("kernel", "walls"), [("wendland_c2", "repulsive"), ("cubic_spline", "dynamic")]
+)
+def test_mls_filter_matches_the_naive_sums(kernel: str, walls: str) -> None:
+    scene = make_scene(walls, seed=5)
+    physics, _ = make_terms(kernel, "artificial", walls, True)
+    particles = particles_of(scene)
+    start, index = neighbours(particles)
+    rates = allocate_rates(scene.x.size)
+    mls_filter(physics, particles, start, index, rates)
+
+    fluid = scene.kind == 0
+    g = naive.pair_geometry(kernel, H, scene.x, scene.z)
+    members = fluid if walls == "repulsive" else np.ones(fluid.size, dtype=bool)
+    pairs = g.support & members[None, :]
+    w0 = float(naive.kernel_w(kernel, np.array(0.0), H))
+    expected = np.where(fluid, naive.mls_density(g, pairs, scene.rho, scene.m, w0), scene.rho)
+    np.testing.assert_allclose(particles.rho, expected, rtol=1e-11, atol=0.0)
+    np.testing.assert_array_equal(particles.rho[~fluid], scene.rho[~fluid])  # walls untouched
+
+
+def hydrostatic_column(kernel: str) -> tuple[Physics, Particles, np.ndarray]:
+    """A jittered fluid block with random masses whose densities are the linearised
+    hydrostatic rho0 + rho0 g (top - z)/c0^2; its top, right and paddle-side edges are free
+    surfaces for the filters (repulsive walls do not enter their sums)."""
+    scene = make_scene("repulsive", seed=7)
+    fluid = scene.kind == 0
+    top = scene.z[fluid].max()
+    hydrostatic = RHO0 + RHO0 * G * (top - scene.z) / C0**2
+    scene = scene._replace(rho=np.where(fluid, hydrostatic, RHO0))
+    physics, _ = make_terms(kernel, "artificial", "repulsive", False)
+    return physics, particles_of(scene), hydrostatic
+
+
+@pytest.mark.parametrize("kernel", ["wendland_c2", "quadratic"])
+def test_mls_filter_leaves_a_hydrostatic_density_alone_up_to_the_surface(kernel: str) -> None:
+    """First-order MLS reproduces a density linear in z exactly, at the surface too."""
+    physics, particles, hydrostatic = hydrostatic_column(kernel)
+    fluid = particles.kind == 0
+    mls_filter(physics, particles, *neighbours(particles), allocate_rates(fluid.size))
+    np.testing.assert_allclose(particles.rho[fluid], hydrostatic[fluid], rtol=1e-12)
+
+
+def test_shepard_filter_raises_the_density_of_the_surface() -> None:
+    """The Shepard filter is exact for a uniform density only: a surface particle takes its
+    neighbours' mean, all below it, and so a density of some depth below the surface (the
+    pressure that gives lifts the surface: the swelling of docs/validation/water_swelling.md).
+    Within the fluid the weights are near symmetric: the jitter scatters the density either
+    way, with no bias."""
+    physics, particles, hydrostatic = hydrostatic_column("wendland_c2")
+    fluid = particles.kind == 0
+    shepard_filter(physics, particles, *neighbours(particles), allocate_rates(fluid.size))
+    top = particles.z[fluid].max()
+    surface = fluid & (particles.z > top - 0.5 * DX)
+    excess_depth = (particles.rho - hydrostatic)[surface] * C0**2 / (RHO0 * G)
+    assert np.all(excess_depth > 0.1 * H)  # as if each sat a tenth of h deeper or more
+    interior = fluid & (particles.z < top - 2.5 * H) & (particles.z > 2.5 * H)
+    interior &= (particles.x > 2.5 * H) & (particles.x < particles.x[fluid].max() - 2.5 * H)
+    assert np.count_nonzero(interior) > 10
+    interior_excess = (particles.rho - hydrostatic)[interior] * C0**2 / (RHO0 * G)
+    assert abs(interior_excess.mean()) < 0.1 * excess_depth.mean()
 
 
 def test_sps_stress_lags_one_evaluation_unless_fresh() -> None:
