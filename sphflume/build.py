@@ -24,28 +24,22 @@ from sphflume.case.schema import (
 )
 from sphflume.geometry.lattice import Lattice, build_lattice
 from sphflume.geometry.profile import FlumeProfile, make_profile
+from sphflume.paddle_setup import (
+    absorption_room,
+    case_motion,
+    paddle_travel,
+    room_note,
+    sea_fact,
+    sea_warnings,
+)
 from sphflume.physics import density as density_terms
 from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
-from sphflume.sea_state import (
-    SeaComponents,
-    SpectrumPistonMotion,
-    components_for,
-    read_signal,
-    sea_components,
-    series_components,
-)
+from sphflume.sea_state import SpectrumPistonMotion, read_signal
 from sphflume.sph.kernels import make_kernel
 from sphflume.sph.rates import Particles, Physics
-from sphflume.wavemaker import (
-    FlexiblePistonMotion,
-    NoMotion,
-    make_motion,
-    piston_height_to_stroke,
-    wavelength,
-    wavenumber,
-)
+from sphflume.wavemaker import piston_height_to_stroke, wavelength, wavenumber
 
 MIN_PARTICLES_OVER_DEPTH = 4
 MAX_PARTICLES = 10_000_000
@@ -125,49 +119,13 @@ class Setup:
             return None
         facts, warnings = limits.notes(waves)
         if isinstance(self.motion, SpectrumPistonMotion):
-            facts.insert(0, _sea_fact(self.case, self.motion))
-            warnings += _sea_warnings(self.case, self.motion)
+            facts.insert(0, sea_fact(self.case, self.motion))
+            warnings += sea_warnings(self.case, self.motion)
         from sphflume.diagnostics.wave_analysis import array_warnings  # it imports build
 
         for analysis in self.case.wave_analysis:
             warnings += array_warnings(self, analysis)
         return {"facts": facts, "warnings": warnings}
-
-
-SIGNAL_HM0_RTOL = 0.1
-
-
-def _sea_warnings(case: Case, motion: SpectrumPistonMotion) -> list[str]:
-    """A replayed signal whose Hm0 is not the case's, a sea that repeats within the run."""
-    sea, components = case.wavemaker, motion.components
-    warnings = []
-    made = 4.0 * math.sqrt(float(np.sum(components.amplitude**2)) / 2.0)
-    if abs(made / sea.significant_wave_height - 1.0) > SIGNAL_HM0_RTOL:
-        warnings.append(
-            f"the signal's Hm0 is {made:.4g} m in its band, not wavemaker.significant_wave_"
-            f"height = {sea.significant_wave_height:g} m (Q* and the checks take the latter)"
-        )
-    if components.repeat_time < case.run.duration:
-        warnings.append(
-            f"the sea repeats after {components.repeat_time:.4g} s, within run.duration = "
-            f"{case.run.duration:g} s"
-            + ("" if isinstance(sea, SeriesPistonWavemaker) else " (more wavemaker.components)")
-        )
-    return warnings
-
-
-def _sea_fact(case: Case, motion: SpectrumPistonMotion) -> str:
-    sea, components = case.wavemaker, motion.components
-    if isinstance(sea, SeriesPistonWavemaker):
-        made = f"the {sea.signal} signal of {sea.file}, {components.frequency.size} components"
-    else:
-        made = f"JONSWAP gamma = {sea.gamma:g}, {components.frequency.size} components"
-    return (
-        f"an irregular sea: {made} over {sea.frequency_range[0]:g}-{sea.frequency_range[1]:g} "
-        f"fp{f', seed {sea.seed}' if hasattr(sea, 'seed') else ''}, repeating after "
-        f"{components.repeat_time:.4g} s; the figures below are of Hm0 and Tp as a regular "
-        "wave (the highest waves are up to about 2 Hm0)"
-    )
 
 
 def build_setup(case: Case, source: str = "<case>") -> Setup:
@@ -180,8 +138,8 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
     problems = _geometry_problems(case, profile, H_ref)
     if problems:
         raise CaseError(source, problems)
-    motion = _motion(case, profile)
-    travel = _paddle_travel(case, motion, profile, h)
+    motion = case_motion(case, profile)
+    travel = paddle_travel(case, motion, profile, h)
     lattice = build_lattice(
         profile,
         dx,
@@ -423,7 +381,7 @@ def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Prob
     wavemaker = case.wavemaker
     if not isinstance(wavemaker, NoWavemaker):
         try:
-            travel = _paddle_travel(case, _motion(case, profile), profile, h)
+            travel = paddle_travel(case, case_motion(case, profile), profile, h)
         except (ValueError, RuntimeError, ArithmeticError) as error:
             allowed = f"a period for which the paddle motion can be computed ({error})"
             problems.append(Problem("wavemaker.period", wavemaker.period, allowed))
@@ -434,7 +392,7 @@ def _size_problems(case: Case, profile: FlumeProfile, H_ref: float) -> list[Prob
             allowed = (
                 f"smaller: the paddle would move {travel - 2.0 * h:.4g} m forward, into the "
                 f"bed slope that starts {flat:.4g} m from it (allow h = {h:.3g} m of clearance)"
-                f"{_room_note(case)}"
+                f"{room_note(case)}"
             )
             problems.append(Problem(f"wavemaker.{key}", getattr(wavemaker, key), allowed))
         if not travel - 2.0 * h < length:
@@ -495,7 +453,7 @@ def _drain_zone(case: Case, profile: FlumeProfile, h: float) -> tuple[float, flo
 
 def _return_zone(case: Case, profile: FlumeProfile, travel: float) -> tuple[float, float] | None:
     """Where drained water is put back: the surface from beyond the paddle's reach
-    (``travel``, :func:`_paddle_travel`) and a quarter of the zone out, over a wavelength (at
+    (``travel``, :func:`paddle_travel`) and a quarter of the zone out, over a wavelength (at
     most half the seaward water), away from the breaking and overtopping at the structure."""
     if not getattr(case.flume.shape, "basin_returns", False):
         return None
@@ -516,103 +474,10 @@ def _overtopping_x(case: Case, profile: FlumeProfile) -> float | None:
     return case.overtopping.x if case.overtopping.x is not None else profile.crest_x
 
 
-def _motion(case: Case, profile: FlumeProfile) -> Any:
-    wavemaker = case.wavemaker
-    if isinstance(wavemaker, NoWavemaker):
-        return NoMotion()
-    depth = profile.water_depth_at(profile.x_start)
-    if wavemaker.kind == "piston_spectrum":
-        return _spectrum_motion(case, depth)
-    if wavemaker.kind == "piston_series":
-        return _series_motion(case, depth)
-    return make_motion(
-        wavemaker.kind,
-        stroke=getattr(wavemaker, "stroke", None),
-        wave_height=wavemaker.wave_height,
-        period=wavemaker.period,
-        depth=depth,
-        ramp_time=wavemaker.ramp_periods * wavemaker.period,
-        g=case.fluid.gravity,
-        **(
-            {"periods": wavemaker.periods, "order": wavemaker.order}
-            if wavemaker.kind == "piston"
-            else {}
-        ),
-    )
-
-
-def _series_motion(case: Case, depth: float) -> SpectrumPistonMotion:
-    sea = case.wavemaker
-    low, high = (f / sea.peak_period for f in sea.frequency_range)
-    t, value = read_signal(sea.file)
-    components = series_components(t, value, sea.signal, depth, (low, high), case.fluid.gravity)
-    return _sea_motion(case, components, depth)
-
-
-def _spectrum_motion(case: Case, depth: float) -> SpectrumPistonMotion:
-    sea = case.wavemaker
-    count = sea.components or components_for(
-        case.run.duration, sea.peak_period, sea.frequency_range
-    )
-    components = sea_components(
-        sea.significant_wave_height,
-        sea.peak_period,
-        sea.gamma,
-        sea.frequency_range,
-        count,
-        sea.seed,
-    )
-    return _sea_motion(case, components, depth)
-
-
-def _sea_motion(case: Case, components: SeaComponents, depth: float) -> SpectrumPistonMotion:
-    sea = case.wavemaker
-    return SpectrumPistonMotion(
-        components,
-        depth=depth,
-        ramp_time=sea.ramp_periods * sea.peak_period,
-        period=sea.peak_period,
-        g=case.fluid.gravity,
-    )
-
-
-# how far an absorbing paddle may move from its target motion, in target excursions
-ABSORPTION_ROOM = 1.0
-
-
-def absorption_room(case: Case) -> float:
-    """The absorbing paddle's room beyond its target motion, in target excursions."""
-    return ABSORPTION_ROOM if getattr(case.wavemaker, "absorption", "none") == "active" else 0.0
-
-
-def _room_note(case: Case) -> str:
-    """What of a paddle's travel is the absorbing paddle's room, for a refusal's message."""
-    room = absorption_room(case)
-    if room == 0.0:
-        return ""
-    return (
-        f"; {room / (1.0 + room):.0%} of that is the room an absorbing paddle keeps beyond its "
-        'target motion (wavemaker.absorption = "none" needs none)'
-    )
-
-
 def absorption_offset_limit(setup: Setup) -> float:
     """The largest offset of an absorbing paddle from its target motion [m] (0 without
     absorption): its room times the target excursion."""
     return absorption_room(setup.case) * setup.motion.excursion
-
-
-def _paddle_travel(case: Case, motion: Any, profile: FlumeProfile, h: float) -> float:
-    """How far behind its rest position the bed must extend: the largest excursion (with an
-    absorbing paddle's room) plus 2h."""
-    if isinstance(motion, NoMotion):
-        return 0.0
-    depth = profile.water_depth_at(profile.x_start)
-    if isinstance(motion, FlexiblePistonMotion):
-        excursion = float(motion.amplitude(depth))
-    else:
-        excursion = motion.excursion
-    return excursion * (1.0 + absorption_room(case)) + 2.0 * h
 
 
 def _wall_set_back(case: Case, dx: float) -> float:
