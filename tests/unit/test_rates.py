@@ -353,27 +353,35 @@ def test_delta_sph_leaves_a_hydrostatic_fluid_at_rest_alone() -> None:
 
 
 # ---------------------------------------------------------------------------------------------
-# Shepard filter
+# Density filters (Shepard, MLS)
 
 
+FILTERS = {
+    "shepard": (shepard_filter, naive.shepard_density),
+    "mls": (mls_filter, naive.mls_density),
+}
+
+
+@pytest.mark.parametrize("name", list(FILTERS))
 @pytest.mark.parametrize(
     ("kernel", "walls"), [("wendland_c2", "repulsive"), ("cubic_spline", "dynamic")]
 )
-def test_shepard_filter_matches_the_naive_sums(kernel: str, walls: str) -> None:
+def test_density_filter_matches_the_naive_sums(name: str, kernel: str, walls: str) -> None:
+    solver_filter, reference = FILTERS[name]
     scene = make_scene(walls, seed=5)
     physics, _ = make_terms(kernel, "artificial", walls, True)
     particles = particles_of(scene)
     start, index = neighbours(particles)
     rates = allocate_rates(scene.x.size)
-    shepard_filter(physics, particles, start, index, rates)
+    solver_filter(physics, particles, start, index, rates)
 
     fluid = scene.kind == 0
     g = naive.pair_geometry(kernel, H, scene.x, scene.z)
     members = fluid if walls == "repulsive" else np.ones(fluid.size, dtype=bool)
     pairs = g.support & members[None, :]
     w0 = float(naive.kernel_w(kernel, np.array(0.0), H))
-    expected = np.where(fluid, naive.shepard_density(g, pairs, scene.rho, scene.m, w0), scene.rho)
-    np.testing.assert_allclose(particles.rho, expected, rtol=1e-12, atol=0.0)
+    expected = np.where(fluid, reference(g, pairs, scene.rho, scene.m, w0), scene.rho)
+    np.testing.assert_allclose(particles.rho, expected, rtol=1e-11, atol=0.0)
     np.testing.assert_array_equal(particles.rho, rates.rho_filtered)
     np.testing.assert_array_equal(particles.rho[~fluid], scene.rho[~fluid])  # walls untouched
     assert np.abs(particles.rho - scene.rho)[fluid].max() > 1.0  # the filter did something
@@ -409,28 +417,7 @@ def test_shepard_filter_keeps_a_uniform_interior_at_rho0(walls: str) -> None:
 
 
 # ---------------------------------------------------------------------------------------------
-# MLS filter
-
-
-@pytest.mark.parametrize(
-    ("kernel", "walls"), [("wendland_c2", "repulsive"), ("cubic_spline", "dynamic")]
-)
-def test_mls_filter_matches_the_naive_sums(kernel: str, walls: str) -> None:
-    scene = make_scene(walls, seed=5)
-    physics, _ = make_terms(kernel, "artificial", walls, True)
-    particles = particles_of(scene)
-    start, index = neighbours(particles)
-    rates = allocate_rates(scene.x.size)
-    mls_filter(physics, particles, start, index, rates)
-
-    fluid = scene.kind == 0
-    g = naive.pair_geometry(kernel, H, scene.x, scene.z)
-    members = fluid if walls == "repulsive" else np.ones(fluid.size, dtype=bool)
-    pairs = g.support & members[None, :]
-    w0 = float(naive.kernel_w(kernel, np.array(0.0), H))
-    expected = np.where(fluid, naive.mls_density(g, pairs, scene.rho, scene.m, w0), scene.rho)
-    np.testing.assert_allclose(particles.rho, expected, rtol=1e-11, atol=0.0)
-    np.testing.assert_array_equal(particles.rho[~fluid], scene.rho[~fluid])  # walls untouched
+# MLS filter against the Shepard filter at a free surface
 
 
 def hydrostatic_column(kernel: str) -> tuple[Physics, Particles, np.ndarray]:
