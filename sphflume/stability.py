@@ -91,7 +91,7 @@ class Scene:
     cfl: float
     sound_speed_coefficient: float
     gamma: float
-    density_treatment: str  # "shepard", "delta_sph" or "none"
+    density_treatment: str  # "delta_sph", "shepard", "mls" or "none"
     viscosity: Any  # the case's [viscosity] section
 
 
@@ -223,7 +223,7 @@ class Monitor:
         ]
         if scene.density_treatment == "none":
             advice.append("a density treatment (numerics.density_treatment)")
-        elif scene.density_treatment == "shepard":
+        elif scene.density_treatment in ("shepard", "mls"):
             advice.append('delta-SPH (numerics.density_treatment = {kind = "delta_sph"})')
         return ", ".join(advice[:-1]) + ", or " + advice[-1]
 

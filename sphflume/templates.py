@@ -48,8 +48,7 @@ TEMPLATES: dict[str, dict[str, Any]] = {
             "water_depth": 3.0,
             "shape": {**SAVILLE_1_SHAPE, "basin_drains": True, "basin_returns": True},
         },
-        # delta-SPH: with the default Shepard filter the water swells over a long run
-        # (docs/validation/water_swelling.md)
+        # delta-SPH (the default, written out; docs/validation/water_swelling.md)
         "numerics": {
             "particle_spacing": 0.1,
             "cfl": 0.2,

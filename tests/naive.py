@@ -319,19 +319,25 @@ def shepard_density(g: PairGeometry, pairs, rho, m, w0: float) -> np.ndarray:
     return mass / volume
 
 
-def mls_density(g: PairGeometry, pairs, rho, m, w0: float) -> np.ndarray:
+def mls_density(g: PairGeometry, pairs, rho, m, w0: float, h: float) -> np.ndarray:
     """sum_j m_j W_ij (b0 + b1 x_ij + b2 z_ij), A b = (1, 0, 0) with
     A = sum_j (m_j/rho_j) W_ij (1, x_ij, z_ij)(1, x_ij, z_ij)^T, over the pairs plus the particle
-    itself (W(0)), by a linear solve per particle."""
+    itself (W(0)), by a linear solve per particle; the Shepard density where A (offsets in
+    units of h) has det(A)/A_00^3 below 1e-3."""
     out = np.empty(rho.size)
     for i in range(rho.size):
         j = np.flatnonzero(pairs[i])
         basis = np.vstack([np.ones(j.size + 1), np.r_[0.0, g.rx[i, j]], np.r_[0.0, g.rz[i, j]]])
+        basis[1:] /= h
         weight = np.r_[w0, g.w[i, j]]
+        mass = np.r_[m[i], m[j]] * weight
         volume = np.r_[m[i] / rho[i], m[j] / rho[j]] * weight
         moments = (basis * volume) @ basis.T
+        if np.linalg.det(moments) <= 1e-3 * moments[0, 0] ** 3:
+            out[i] = mass.sum() / volume.sum()
+            continue
         b = np.linalg.solve(moments, np.array([1.0, 0.0, 0.0]))
-        out[i] = np.sum(np.r_[m[i], m[j]] * weight * (b @ basis))
+        out[i] = np.sum(mass * (b @ basis))
     return out
 
 

@@ -222,9 +222,12 @@ class Numerics(Section):
         "explicit scheme; 0.2 (DualSPHysics's default) to 0.4 keep SPH runs stable.",
     )
     density_treatment: DensityTreatment = Field(
-        default_factory=lambda: ShepardFilter(kind="shepard"),
-        description="Shepard or first-order MLS filter every N steps, delta-SPH diffusion, or "
-        "none.",
+        default_factory=lambda: DeltaSPH(kind="delta_sph"),
+        description="delta-SPH diffusion (default, delta 0.1), a Shepard or first-order MLS "
+        "filter every N steps, or none. Default delta-SPH: with either filter the water level "
+        "drifts (the Shepard filter lifts still water, the MLS filter lowers it, "
+        "docs/validation/still_water_level.md), and before their sums left the walls out "
+        "the water swelled under waves.",
     )
 
 

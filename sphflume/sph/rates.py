@@ -400,9 +400,15 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
 
 @particle_pass.implements(ShepardPass)
 def _shepard_density(pass_, physics, particles, start, index, rates, first, last):
-    """Shepard filter of fluid densities: rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij, j
-    including i. Wall densities are left to continuity: averaging them with the fluid's would
-    lower the pressure that holds the fluid back."""
+    """Shepard filter of fluid densities: rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij over
+    the fluid particles j, i included.
+
+    Wall particles, dynamic ones too, are left out of the sums and their densities to
+    continuity. Under waves a dynamic wall's particles are denser than the fluid beside them
+    (about 1 kg/m^3 at the Saville flume's bed); averaged into the fluid at every filtering,
+    that excess spread up through the water column and swelled it, 5-14 % in deep water over
+    100 s (docs/validation/water_swelling.md); with the fluid alone in the sums it keeps its
+    packing within 1 %, as with delta-SPH."""
     x = particles.x
     z = particles.z
     rho = particles.rho
@@ -422,7 +428,7 @@ def _shepard_density(pass_, physics, particles, start, index, rates, first, last
             j = np.uint64(index[k])
             dx, dz = x[i] - x[j], z[i] - z[j]
             r2 = dx * dx + dz * dz
-            if r2 >= r2_max or not interacts_as_fluid(physics.walls, kind[j]):
+            if r2 >= r2_max or kind[j] != FLUID:
                 continue
             wij = kernel_value(physics.kernel, math.sqrt(r2))
             mass += m[j] * wij
@@ -432,21 +438,23 @@ def _shepard_density(pass_, physics, particles, start, index, rates, first, last
 
 # Below this det(A) / A_00^3 (A the MLS moment matrix, offsets in units of h) a particle's
 # neighbours are too nearly on a line to fit a plane through (a jet one particle thick, a lone
-# droplet); it falls back to the Shepard weight. A full neighbourhood has about 5e-3 with
-# every kernel here at h = 1.3-2 dx, the top row of a free surface about 2e-3.
-MLS_SINGULAR = 1e-5
+# droplet: 0 for a straight row); it falls back to the Shepard weight. On a square lattice it
+# is 0.07-0.15 inside the fluid (Wendland C2 at h = 1.3-2 dx, cubic spline, quadratic), half
+# that on a flat surface and 0.015-0.03 at a corner.
+MLS_SINGULAR = 1e-3
 
 
 @particle_pass.implements(MLSPass)
 def _mls_density(pass_, physics, particles, start, index, rates, first, last):
     """MLS filter of fluid densities (Dilts 1999; Colagrossi & Landrini 2003, SPHysics's other
     filter): rho_i = sum_j m_j W_ij^MLS with W_ij^MLS = (b0 + b1 x_ij + b2 z_ij) W_ij and
-    A b = (1, 0, 0), A = sum_j (m_j/rho_j) W_ij (1, x_ij, z_ij)(1, x_ij, z_ij)^T, j including
-    i and only the neighbours the Shepard filter takes. It reproduces a density linear in x and
-    z exactly, also where the kernel is cut by the free surface, so that it leaves the
-    hydrostatic density of still water alone; the Shepard filter, exact for a uniform one only,
-    raises a surface particle's density to its neighbours' mean below it, and the pressure that
-    gives lifts the surface a little at each filtering."""
+    A b = (1, 0, 0), A = sum_j (m_j/rho_j) W_ij (1, x_ij, z_ij)(1, x_ij, z_ij)^T over the fluid
+    particles j, i included (walls left out, as in the Shepard filter). It reproduces a
+    density linear in x and z exactly, also where the kernel is cut by the free surface or a
+    wall, so that it leaves the hydrostatic density of still water alone; the Shepard filter,
+    exact for a uniform density only, raises a surface particle's density to its neighbours'
+    mean below it, and the pressure that gives lifts the surface a little at each filtering
+    (docs/validation/still_water_level.md)."""
     x = particles.x
     z = particles.z
     rho = particles.rho
@@ -469,7 +477,7 @@ def _mls_density(pass_, physics, particles, start, index, rates, first, last):
             j = np.uint64(index[k])
             dx, dz = x[i] - x[j], z[i] - z[j]
             r2 = dx * dx + dz * dz
-            if r2 >= r2_max or not interacts_as_fluid(physics.walls, kind[j]):
+            if r2 >= r2_max or kind[j] != FLUID:
                 continue
             wij = kernel_value(physics.kernel, math.sqrt(r2))
             sx, sz = dx * inv_h, dz * inv_h

@@ -245,7 +245,8 @@ def test_defaults_fill_in() -> None:
     assert isinstance(case.viscosity, LaminarSPSViscosity)
     assert case.walls.kind == "dynamic"
     assert case.numerics.kernel == "wendland_c2"
-    assert case.numerics.density_treatment.kind == "shepard"
+    assert case.numerics.density_treatment.kind == "delta_sph"
+    assert case.numerics.density_treatment.delta == 0.1
     assert case.wavemaker.kind == "none"
     assert case.gauges == [] and case.overtopping is None
 

@@ -358,7 +358,7 @@ def test_delta_sph_leaves_a_hydrostatic_fluid_at_rest_alone() -> None:
 
 FILTERS = {
     "shepard": (shepard_filter, naive.shepard_density),
-    "mls": (mls_filter, naive.mls_density),
+    "mls": (mls_filter, lambda *args: naive.mls_density(*args, H)),
 }
 
 
@@ -377,8 +377,7 @@ def test_density_filter_matches_the_naive_sums(name: str, kernel: str, walls: st
 
     fluid = scene.kind == 0
     g = naive.pair_geometry(kernel, H, scene.x, scene.z)
-    members = fluid if walls == "repulsive" else np.ones(fluid.size, dtype=bool)
-    pairs = g.support & members[None, :]
+    pairs = g.support & fluid[None, :]  # the filters sum over fluid particles only
     w0 = float(naive.kernel_w(kernel, np.array(0.0), H))
     expected = np.where(fluid, reference(g, pairs, scene.rho, scene.m, w0), scene.rho)
     np.testing.assert_allclose(particles.rho, expected, rtol=1e-11, atol=0.0)
@@ -387,9 +386,12 @@ def test_density_filter_matches_the_naive_sums(name: str, kernel: str, walls: st
     assert np.abs(particles.rho - scene.rho)[fluid].max() > 1.0  # the filter did something
 
 
+@pytest.mark.parametrize("name", list(FILTERS))
 @pytest.mark.parametrize("walls", ["repulsive", "dynamic"])
-def test_shepard_filter_keeps_a_uniform_interior_at_rho0(walls: str) -> None:
-    """A regular lattice at rho0 with equal masses stays at rho0 away from denser walls."""
+def test_density_filter_keeps_uniform_fluid_at_rho0_beside_denser_walls(name: str, walls: str):
+    """A regular lattice at rho0 with equal masses stays at rho0 everywhere, beside walls 2 %
+    denser too: wall particles, dynamic ones included, do not enter the sums (averaged in,
+    a dynamic bed's excess density under waves swelled the water column)."""
     scene = make_scene(walls, seed=6)
     fluid = scene.kind == 0
     xs, zs = np.meshgrid(DX * (np.arange(16) + 0.5), DX * (np.arange(10) + 0.5), indexing="ij")
@@ -401,19 +403,10 @@ def test_shepard_filter_keeps_a_uniform_interior_at_rho0(walls: str) -> None:
     physics, _ = make_terms(kernel, "artificial", walls, True)
     particles = particles_of(scene)
     start, index = neighbours(particles)
-    shepard_filter(physics, particles, start, index, allocate_rates(x.size))
+    FILTERS[name][0](physics, particles, start, index, allocate_rates(x.size))
 
-    wall_x, wall_z = scene.x[~fluid], scene.z[~fluid]
-    distance = np.hypot(x[:, None] - wall_x[None, :], z[:, None] - wall_z[None, :]).min(axis=1)
-    interior = fluid & (distance >= 2.0 * H)
-    assert np.count_nonzero(interior) > 50
-    np.testing.assert_allclose(particles.rho[interior], RHO0, rtol=1e-14)
+    np.testing.assert_allclose(particles.rho[fluid], RHO0, rtol=1e-13)
     np.testing.assert_array_equal(particles.rho[~fluid], 1.02 * RHO0)
-    near = fluid & ~interior
-    if walls == "repulsive":  # walls do not enter the sums at all
-        np.testing.assert_allclose(particles.rho[fluid], RHO0, rtol=1e-14)
-    else:  # the denser wall particles pull the fluid near them up
-        assert np.all(particles.rho[near] > RHO0)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -205,6 +205,7 @@ def test_a_run_that_starts_beyond_the_limit_stops_at_step_0_with_its_snapshot(
         ([], [], ["density treatment", "delta-SPH"]),  # the tank has delta-SPH already
         (['numerics.density_treatment={kind="none"}'], ["a density treatment"], []),
         (['numerics.density_treatment={kind="shepard"}'], ["delta-SPH"], ["a density treatment"]),
+        (['numerics.density_treatment={kind="mls"}'], ["delta-SPH"], ["a density treatment"]),
     ],
 )
 def test_density_advice_fits_the_case(cases_dir, overrides, suggested, not_suggested) -> None:

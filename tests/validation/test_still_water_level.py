@@ -5,13 +5,23 @@ dynamic walls, artificial viscosity 0.1) at the Saville cases' stiffness, c0 = 1
 for 10 s, with each density treatment. The level is the mean over the tank's inner columns
 (one dx wide, 0.2-0.8 m) of the highest fluid particle.
 
-- MLS filter every 30 steps and delta-SPH 0.1: the level moves by less than 0.1 dx
-  (measured 2026-12-17: +0.05 dx and -0.07 dx; delta-SPH settles a little at the start).
-- Shepard filter every 30 steps: the level *rises* by more than 0.2 dx (measured +0.33 dx by
-  10 s, +0.65 dx by 20 s, and on): the filter gives the surface particles the density of
-  their neighbours below them, the pressure that gives lifts them, and each filtering lifts
-  them again (tests/unit/test_rates.py; docs/validation/water_swelling.md). This pins the
-  defect down; it is why the Shepard filter is no longer the default.
+- delta-SPH 0.1 (with its hydrostatic correction), the default: the level moves by less than
+  0.1 dx (measured 2026-12-17: -0.07 dx by 10 s, -0.09 dx by 20 s, levelling off: it settles
+  a little at the start).
+- The periodic filters, with the fluid alone in their sums, drift, each its own way (pinned
+  here so that a change to either is seen):
+  - Shepard every 30 steps *lifts* the level by more than 0.1 dx (measured +0.15 dx by 10 s,
+    +0.32 dx by 20 s, on and on): it gives each surface particle its neighbours' mean
+    density, all from below, so the pressure of some depth below the surface, which lifts
+    it at each filtering (tests/unit/test_rates.py); at the bed the bias is the other way.
+  - MLS every 30 steps, exact for the hydrostatic density, *lowers* it by more than 0.1 dx
+    (measured -0.15 dx by 10 s, -0.26 dx by 20 s); likely (not checked) because it resets
+    the fluid beside the walls to the linear density of the fluid above, below the density
+    with which that fluid stands off the wall particles, so the water settles a little
+    towards the walls each time.
+  With the walls in the sums (before 2026-12-17) the MLS filter kept this tank's level
+  (+0.05 dx) but both filters swelled the water under waves (docs/validation/
+  water_swelling.md).
 """
 
 from __future__ import annotations
@@ -63,9 +73,11 @@ def rise(request, tmp_path_factory, cases_dir) -> tuple[str, float]:
     return request.param, lift / DX
 
 
-def test_the_level_stays_or_the_shepard_filter_lifts_it(rise) -> None:
+def test_delta_sph_keeps_the_level_and_the_filters_drift(rise) -> None:
     treatment, lift = rise
     if treatment == "shepard":
-        assert lift > 0.2
+        assert lift > 0.1
+    elif treatment == "mls":
+        assert lift < -0.1
     else:
         assert abs(lift) < 0.1
