@@ -64,8 +64,14 @@ DEFAULT_OUT = ROOT / "runs" / "saville_convergence"
 DEFAULT_PAGE = ROOT / "cases" / "saville" / "VALIDATION.md"
 DEFAULT_RESULTS = ROOT / "cases" / "saville" / "results"
 # the study is of the seed paper's paddle, which does not absorb (its runs were made before
-# absorption became the default; the 20-wave table has the absorbing paddle)
-STUDY_SETTINGS = ('wavemaker.absorption="none"',)
+# absorption became the default; the 20-wave table has the absorbing paddle), and of the
+# seed paper's Shepard filter: its runs had it with the walls in its sums (before b5345ed,
+# SWELLING_NOTE). A run today gets the filter over the fluid alone; the study is to be made
+# again with the cases' delta-SPH, when the second setting goes and the kept results with it.
+STUDY_SETTINGS = (
+    'wavemaker.absorption="none"',
+    'numerics.density_treatment={kind="shepard", interval=30}',
+)
 # the conclusion of the comparison with DualSPHysics (scripts/saville_diagnosis_page.py)
 DIAGNOSIS_CONCLUSION = ROOT / "cases" / "saville" / "diagnosis" / "conclusion.md"
 
@@ -299,6 +305,18 @@ def _fmt(value: float | None, spec: str) -> str:
     return "-" if value is None else format(value, spec)
 
 
+SWELLING_NOTE = [
+    "**Every run on this page so far had the Shepard filter with the wall particles in its "
+    "sums** (the cases' density treatment before b5345ed), with which the water swelled "
+    "under the waves, by 3-6 % of its depth by t = 40 s and 5-14 % by t = 106 s, and the "
+    "surface rose (docs/validation/water_swelling.md): their Q* are high by it (configuration "
+    "1 at dx 0.1 m over waves 2-6: 0.059 against 0.039 with the same filter over the fluid "
+    "alone). The shipped cases now have delta-SPH; the tables are to be run again with it, "
+    "and each row's density treatment is named where it differs.",
+    "",
+]
+
+
 def page_text(
     table: Sequence[dict[str, Any]], study: dict[str, Any], plot_name: str, assumed_order=1.0
 ) -> str:
@@ -311,6 +329,7 @@ def page_text(
         "Written by `scripts/saville_convergence.py` from the batch folder "
         f"`{study.get('batch_folder', '?')}`; do not edit by hand.",
         "",
+        *SWELLING_NOTE,
     ]
     if study.get("results_folder"):
         lines += [

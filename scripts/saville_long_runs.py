@@ -22,7 +22,10 @@ writes docs/validation/saville_long_runs.md. Each completed run's summary.json, 
 script record and the absorbing paddle's final state (paddle.json, from the checkpoint) are
 kept in cases/saville/long_results (in git), from which the page, and the 20-wave table of
 cases/saville/VALIDATION.md (``window_table``, used by scripts/saville_convergence.py), are
-written; the run folders stay in runs/saville_long.
+written; the run folders stay in runs/saville_long. The runs made before b5345ed had the
+Shepard filter with the wall particles in its sums, with which the water swelled
+(docs/validation/water_swelling.md); their folders end in ``_shepard_walls`` and the table
+says so: they are kept for comparison, not as results. The shipped cases now have delta-SPH.
 """
 
 from __future__ import annotations
@@ -39,6 +42,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 import numpy as np  # noqa: E402
 from validation_runs import (  # noqa: E402
     array_gauge_name,
+    density_treatment,
     gauges_override,
     page_header,
     run_recorded,
@@ -308,11 +312,12 @@ def window_table(kept: Path = KEPT) -> list[str]:
     dx, Q* over waves 2-20 and 2-6, the wave volumes' mean and spread, the offshore heights,
     the still-water level's fall, and what the run cost."""
     lines = [
-        "| case | dx (m) | particles | wall time (s) | commit | Q*, waves 2-20 | Q*, waves 2-6 "
+        "| case | dx (m) | density treatment | particles | wall time (s) | commit "
+        "| Q*, waves 2-20 | Q*, waves 2-6 "
         "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H (max - min) | "
         "incident heights at x = 7 m within 10 % of H | incident first harmonic (2 a1) within "
         "10 % of H | level fall (m) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path in kept_runs(kept):
         summary, block, short = analysed(path)
@@ -328,6 +333,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
         )
         lines.append(
             f"| {summary['case']} | {summary['particle_spacing_m']:g} | "
+            f"{density_treatment(summary, [path / 'script_run.json'], ROOT)} | "
             f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | "
             f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
             f"{spread} | {within_target(heights)} | "

@@ -86,3 +86,41 @@ def run_recorded(
     path.write_text(json.dumps(record, indent=1), encoding="utf-8")
     with log.open("w") as stream:
         return subprocess.call(command, cwd=root, stdout=stream, stderr=stream)
+
+
+# the commit from which the density filters' sums leave the wall particles out: runs of a
+# filter from before it have the water's swelling (docs/validation/water_swelling.md)
+FLUID_ONLY_SINCE = "b5345ed"
+
+
+def density_treatment(summary: dict, records: Iterable[Path], root: Path) -> str:
+    """A run's density treatment as a page says it: the kind (the default was the Shepard
+    filter until b5345ed, delta-SPH since) and, for a filter, which particles its sums took:
+    a run's record may say (runs made from an edited tree), else its commit does."""
+    import json
+
+    numerics = summary["inputs"]["numerics"]
+    found = [json.loads(r.read_text(encoding="utf-8")) for r in records if r.exists()]
+    commit = found[0]["commit"] if found else ""
+    given = numerics.get("density_treatment")
+    if given is None:
+        given = {"kind": "shepard" if commit and not _since(commit, root) else "delta_sph"}
+    kind = given["kind"]
+    if kind not in ("shepard", "mls"):
+        return kind
+    sums = next((r["filter_sums"] for r in found if "filter_sums" in r), None)
+    if sums is None:
+        sums = "fluid" if commit and _since(commit, root) else "fluid and walls"
+    return f"{kind}, sums over {sums}"
+
+
+def _since(commit: str, root: Path) -> bool:
+    import subprocess
+
+    revision = commit.split()[0]
+    after = subprocess.run(
+        ["git", "merge-base", "--is-ancestor", FLUID_ONLY_SINCE, revision],
+        cwd=root,
+        capture_output=True,
+    )
+    return after.returncode == 0

@@ -32,6 +32,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from bench import machine  # noqa: E402
+from validation_runs import density_treatment  # noqa: E402
 
 PAGE = ROOT / "docs" / "validation" / "water_swelling.md"
 BLOCK = ((3.5, 6.5), (0.7, 1.8))  # x and z of the deep-water block (m)
@@ -74,14 +75,13 @@ def measure(folder: Path, samples: int) -> dict:
     dx = summary["particle_spacing_m"]
     series = [packing(snapshots[k], dx) for k in picks]
     first = series[0][1]
-    numerics = summary["inputs"]["numerics"]
     records = [folder / name for name in ("script_run.json", "diagnosis_run.json")]
     found = [json.loads(r.read_text())["commit"] for r in records if r.exists()]
     commit = found[0] if found else "not recorded"
     return {
         "folder": str(folder.relative_to(ROOT)) if folder.is_relative_to(ROOT) else str(folder),
         "dx": dx,
-        "density_treatment": (numerics.get("density_treatment") or {}).get("kind", "shepard"),
+        "density_treatment": density_treatment(summary, records, ROOT),
         "t_end": summary["simulated_time_s"],
         "q_star": (summary.get("overtopping") or {}).get("q_star"),
         "commit": commit,
@@ -90,18 +90,24 @@ def measure(folder: Path, samples: int) -> dict:
 
 
 READING = (
-    "Reading (2026-12-17, the rows above): with the shipped cases' density treatment, the "
-    "Shepard filter every 30 steps, the water swells: 3-6 % by t = 40 s at dx 0.05-0.1 m, "
-    "5-14 % by t = 106 s in the 20-wave runs, faster at the coarser dx; the implied lift of "
-    "the surface at the offshore depth is 0.09-0.16 m by 40 s and 0.13-0.40 m by 106 s, "
-    "against a freeboard Rc of 0.5 m. With delta-SPH (Molteni-Colagrossi diffusion) or no "
-    "density treatment the packing stays within 1 %; the seed paper's set-up (quadratic "
-    "kernel, h = 1.3 dx, repulsive walls, Shepard) swells 0.3-1.5 % by 40 s. The Q* of the "
-    "swelling runs are the higher ones, and the 20-wave runs' volume per wave grows as their "
-    "packing falls. The lift is an estimate (the block is at mid-depth; a uniform swelling "
-    "over the depth is assumed): the surface's own rise, from the particles, is 0.06-0.13 m "
-    "along the flume between t = 15-35 s and t = 80-104 s in configuration 1 at dx 0.05 (its "
-    "SPH volume sum m/rho seaward of the line stays 48.2-48.5 m^2)."
+    "Reading (2026-12-17, the rows above): with the Shepard filter every 30 steps (the shipped "
+    "cases' density treatment until then) and its sums over fluid *and wall* particles, the "
+    "water swells: 3-6 % by t = 40 s at dx 0.05-0.1 m, 5-14 % by t = 106 s in the 20-wave "
+    "runs, faster at the coarser dx; the implied lift of the surface at the offshore depth is "
+    "0.09-0.16 m by 40 s and 0.13-0.40 m by 106 s, against a freeboard Rc of 0.5 m (the "
+    "surface's own rise, from the particles, is 0.06-0.13 m along the flume between t = 15-35 "
+    "s and t = 80-104 s in configuration 1 at dx 0.05, while its SPH volume sum m/rho seaward "
+    "of the line stays 48.2-48.5 m^2). The first-order MLS filter with the same sums swells "
+    "as much. With the fluid alone in the filter's sums (the code since b5345ed) the packing "
+    "stays within 1.3 %, slightly compacted, as with delta-SPH (within 2 %) or no treatment: "
+    "the walls were the cause. Under waves the dynamic bed's particles are about 1 kg/m^3 "
+    "denser than the fluid beside them (1010.0-1010.7 kg/m^3 at x = 3-7 m with the filter "
+    "against 1009.4-1009.6 with delta-SPH), and the filter averaged that excess into the fluid "
+    "at each filtering. The seed paper's set-up (repulsive walls, which never entered the sums) "
+    "swells 0.3-1.5 % by 40 s. The Q* of the swelling runs are the higher ones (configuration "
+    "1, dx 0.1, waves 2-6: 0.039 with the fluid-only Shepard filter against 0.059 with the "
+    "walls). The lift is an estimate (the block is at mid-depth; a uniform swelling over the "
+    "depth is assumed)."
 )
 
 
@@ -113,8 +119,9 @@ def page(rows: list[dict]) -> str:
         f"Written by `python scripts/water_swelling.py` at commit {info['commit']} on "
         f"{info['cpu']}. " + " ".join(__doc__.split("\n\n")[1].split()),
         "",
-        "| run | dx (m) | density treatment | simulated (s) | packing at mid-run | at the end "
-        "| surface lift at d = 2.5 m implied (m) | Q* | commit |",
+        "| run | dx (m) | density treatment | simulated (s) "
+        "| packing at mid-run | at the end | surface lift at d = 2.5 m implied (m) | Q* "
+        "| commit |",
         "|---|---:|---|---:|---:|---:|---:|---:|---|",
     ]
     for row in rows:
@@ -124,7 +131,8 @@ def page(rows: list[dict]) -> str:
         q = "-" if row["q_star"] is None else f"{row['q_star']:.4f}"
         lines.append(
             f"| `{row['folder']}` | {row['dx']:g} | {row['density_treatment']} | "
-            f"{row['t_end']:.1f} | {mid:.4f} | {end:.4f} | {lift:+.3f} | {q} | {row['commit']} |"
+            f"{row['t_end']:.1f} | {mid:.4f} | {end:.4f} | "
+            f"{lift:+.3f} | {q} | {row['commit']} |"
         )
     lines += ["", READING, "", "Packing over time (t s: packing):", ""]
     for row in rows:

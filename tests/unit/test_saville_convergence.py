@@ -167,6 +167,8 @@ def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
         str(tmp_path),
         "--set",
         'wavemaker.absorption="none"',
+        "--set",
+        'numerics.density_treatment={kind="shepard", interval=30}',
         "--jobs",
         "2",
     ]
