@@ -109,6 +109,8 @@ def density_treatment(summary: dict, records: Iterable[Path], root: Path) -> str
     if kind not in ("shepard", "mls"):
         return kind
     sums = next((r["filter_sums"] for r in found if "filter_sums" in r), None)
+    if summary["inputs"].get("walls", {}).get("kind") == "repulsive":
+        sums = "fluid"  # repulsive wall particles never entered the sums
     if sums is None:
         sums = "fluid" if commit and _since(commit, root) else "fluid and walls"
     return f"{kind}, sums over {sums}"

@@ -39,6 +39,12 @@ def _flume() -> dict[str, Any]:
     return tomllib.loads(SAVILLE1.read_text(encoding="utf-8"))
 
 
+def _shepard_flume() -> dict[str, Any]:
+    data = _flume()
+    data["numerics"]["density_treatment"] = {"kind": "shepard", "interval": 30}
+    return data
+
+
 def _dynamic() -> dict[str, Any]:
     return _tank() | {"walls": {"kind": "dynamic", "layers": 2}}
 
@@ -67,8 +73,15 @@ MISSING = "(missing)"
         # discriminated unions: the tag ("artificial", "piston", ...) is not part of the key
         (_tank, "viscosity.alpha", 5, "5", "less than or equal to 1"),
         (_tank, "viscosity.alpha", "x", "'x'", "valid number"),
-        (_flume, "numerics.density_treatment.interval", 0, "0", "greater than or equal to 1"),
-        (_flume, "numerics.density_treatment.interval", 2.5, "2.5", "valid integer"),
+        (
+            _shepard_flume,
+            "numerics.density_treatment.interval",
+            0,
+            "0",
+            "greater than or equal to 1",
+        ),
+        (_shepard_flume, "numerics.density_treatment.interval", 2.5, "2.5", "valid integer"),
+        (_flume, "numerics.density_treatment.delta", 0, "0", "greater than 0"),
         (_dynamic, "walls.layers", 9, "9", "less than or equal to 6"),
         (_dynamic, "walls.layers", True, "True", "valid integer"),
         (_flume, "wavemaker.period", -4.73, "-4.73", "greater than 0"),
