@@ -89,26 +89,30 @@ def measure(folder: Path, samples: int) -> dict:
     }
 
 
-READING = (
-    "Reading (2026-12-17, the rows above): with the Shepard filter every 30 steps (the shipped "
-    "cases' density treatment until then) and its sums over fluid *and wall* particles, the "
-    "water swells: 3-6 % by t = 40 s at dx 0.05-0.1 m, 5-14 % by t = 106 s in the 20-wave "
-    "runs, faster at the coarser dx; the implied lift of the surface at the offshore depth is "
-    "0.09-0.16 m by 40 s and 0.13-0.40 m by 106 s, against a freeboard Rc of 0.5 m (the "
-    "surface's own rise, from the particles, is 0.06-0.13 m along the flume between t = 15-35 "
-    "s and t = 80-104 s in configuration 1 at dx 0.05, while its SPH volume sum m/rho seaward "
-    "of the line stays 48.2-48.5 m^2). The first-order MLS filter with the same sums swells "
-    "as much. With the fluid alone in the filter's sums (the code since b5345ed) the packing "
-    "stays within 1.3 %, slightly compacted, as with delta-SPH (within 2 %) or no treatment: "
-    "the walls were the cause. Under waves the dynamic bed's particles are about 1 kg/m^3 "
-    "denser than the fluid beside them (1010.0-1010.7 kg/m^3 at x = 3-7 m with the filter "
-    "against 1009.4-1009.6 with delta-SPH), and the filter averaged that excess into the fluid "
-    "at each filtering. The seed paper's set-up (repulsive walls, which never entered the sums) "
-    "swells 0.3-1.5 % by 40 s. The Q* of the swelling runs are the higher ones (configuration "
-    "1, dx 0.1, waves 2-6: 0.039 with the fluid-only Shepard filter against 0.059 with the "
-    "walls). The lift is an estimate (the block is at mid-depth; a uniform swelling over the "
-    "depth is assumed)."
-)
+READING_TEXT = """
+Reading (2026-12-17, the rows above): with the Shepard filter every 30 steps (the shipped
+cases' density treatment until then) and its sums over fluid *and wall* particles, the water
+swells: 3-6 % by t = 40 s at dx 0.05-0.1 m, 5-14 % by t = 106 s in the 20-wave runs, faster
+at the coarser dx; the implied lift of the surface at the offshore depth is 0.09-0.16 m by
+40 s and 0.13-0.40 m by 106 s, against a freeboard Rc of 0.5 m (the surface's own rise, from
+the particles, is 0.06-0.13 m along the flume between t = 15-35 s and t = 80-104 s in
+configuration 1 at dx 0.05, while its SPH volume sum m/rho seaward of the line stays
+48.2-48.5 m^2). The first-order MLS filter with the same sums swells as much. With the fluid
+alone in the filter's sums (the code since b5345ed) the packing stays within 1.3 % by 40 s,
+slightly compacted, as with delta-SPH (within 2 % by 40 s) or no treatment: the walls were
+the cause of the swelling. Under waves the dynamic bed's particles are about 1 kg/m^3 denser
+than the fluid beside them (1010.0-1010.7 kg/m^3 at x = 3-7 m with the filter against
+1009.4-1009.6 with delta-SPH), and the filter averaged that excess into the fluid at each
+filtering. The seed paper's set-up (repulsive walls, which never entered the sums) swells
+0.3-1.5 % by 40 s. The Q* of the swelling runs are the higher ones (configuration 1, dx 0.1,
+waves 2-6: 0.039 with the fluid-only Shepard filter against 0.059 with the walls). The lift
+is an estimate (the block is at mid-depth; a uniform swelling over the depth is assumed).
+Open: over the 106 s of the 20-wave run delta-SPH compacts the water, its packing rising to
+1.10 and the mean surface at x = 3.5-6.5 m falling by 0.17 m; the fluid-only filters compact
+as fast up to 40 s, as far as they were run. The row without the drained water's return (put
+back on the surface above the block) says whether the return is part of it.
+"""
+READING = " ".join(READING_TEXT.split())
 
 
 def page(rows: list[dict]) -> str:
