@@ -187,9 +187,16 @@ class Model:
 
     def _return_water(self, drained: np.ndarray) -> Particles:
         """The particles with the drained ones placed again, on the free surface of the
-        return zone: each one dx above the highest fluid particle of the next column (in
-        turn, so the water is spread), with that particle's velocity and density, and the
-        drained particle's id (the overtopping line is told it is seaward again)."""
+        return zone: each one dx above the highest fluid particle within dx of the next
+        column's centre line (columns in turn, so the water is spread), with that particle's
+        velocity and density, and the drained particle's id (the overtopping line is told it
+        is seaward again).
+
+        Within dx, not within the column's own half dx either side: on a sloping surface a
+        neighbour column's top can stand higher, and a particle put closer than dx to it
+        carries a density that its packing does not have; continuity keeps that offset, and
+        the water returned over a 20-wave run (a fifth of the flume's) compacted the
+        column by several per cent (docs/validation/water_swelling.md)."""
         p = self.particles
         if drained.size == 0:
             self.reused_ids = np.zeros(0, dtype=np.int64)
@@ -205,7 +212,7 @@ class Model:
             x0 = x_from + (slot + 0.5) * dx
             self.return_column += 1
             placed_in[slot] = placed_in.get(slot, 0) + 1
-            column = fluid[np.abs(p.x[fluid] - x0) < 0.5 * dx]
+            column = fluid[np.abs(p.x[fluid] - x0) < dx]
             if column.size == 0:
                 column = fluid[np.argsort(np.abs(p.x[fluid] - x0))[:1]]
             top = column[np.argmax(p.z[column])]

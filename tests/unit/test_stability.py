@@ -407,3 +407,36 @@ def test_returned_particles_given_one_column_are_stacked(cases_dir) -> None:
     q = model.particles
     z = np.sort(q.z[np.isin(model.ids, ids)])
     assert np.allclose(np.diff(z), setup.dx)  # dx apart, none on another
+
+
+def test_a_returned_particle_keeps_dx_from_a_higher_neighbour_column(cases_dir) -> None:
+    """On a sloping surface the top of a neighbour column within dx of the slot's centre line
+    can stand higher than the slot's own: the particle goes dx above that one, so that it is
+    no closer than dx to any particle (closer, it would carry a density its packing does not
+    have, and continuity keeps the offset)."""
+    overrides = [
+        "numerics.particle_spacing=0.1",
+        "flume.shape.basin_drains=true",
+        "flume.shape.basin_returns=true",
+    ]
+    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", overrides)
+    model = make_model(setup)
+    dx = setup.dx
+    zone_from, _ = setup.return_zone
+    x0 = zone_from + 0.5 * dx  # the first slot's centre line
+    p = model.particles
+    fluid = np.flatnonzero(p.kind == FLUID)
+    top = float(p.z[fluid].max())
+    beside = fluid[np.argmin(np.abs(p.x[fluid] - (x0 + 0.7 * dx)) + np.abs(p.z[fluid] - top))]
+    p.x[beside], p.z[beside] = x0 + 0.7 * dx, top + 0.8 * dx  # a higher neighbour top
+    x_from, z_below = setup.drain_zone
+    moved = fluid[-1:]
+    p.x[moved], p.z[moved] = x_from + 0.5, z_below - 0.3
+    returned_id = model.ids[moved][0]
+    model.reorder()
+    q = model.particles
+    k = int(np.flatnonzero(model.ids == returned_id)[-1])
+    others = np.flatnonzero(np.arange(q.x.size) != k)
+    distance = np.hypot(q.x[others] - q.x[k], q.z[others] - q.z[k]).min()
+    assert q.z[k] == pytest.approx(top + 1.8 * dx)
+    assert distance >= dx * (1.0 - 1e-9)
