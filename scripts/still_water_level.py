@@ -100,18 +100,21 @@ def rise_at(series: list[tuple[float, float]], time: float) -> float:
     return min(series, key=lambda point: abs(point[0] - time))[1]
 
 
-READING = (
-    "Reading (2026-12-17): with the Shepard filter the surface of water at rest rises steadily, "
-    "about 1.7 mm/s here, while the SPH volume sum m/rho stays: the filter gives each surface "
-    "particle the mean density of its neighbours, all of them below it, so a density (and a "
-    "pressure) of some depth below the surface (tests/unit/test_rates.py, "
-    "test_shepard_filter_raises_the_density_of_the_surface); that pressure lifts the top row a "
-    "little, and each filtering, every 30 steps, lifts it again. The first-order MLS filter "
-    "reproduces the hydrostatic density exactly up to the surface and keeps the level (a few "
-    "mm, levelling off); delta-SPH with its hydrostatic correction keeps it too (it settles "
-    "by about a centimetre at the start). Without any treatment the level holds for 20 s and "
-    "then the pressure noise of plain continuity disorders the particles."
-)
+READING_TEXT = """
+Reading (2026-12-17, the filters' sums over the fluid alone): with the Shepard filter the
+surface of water at rest rises steadily, about 1 mm/s here, 0.06 m by 60 s, while the SPH
+volume sum m/rho stays: the filter gives each surface particle the mean density of its
+neighbours, all of them below it, so a density (and a pressure) of some depth below the
+surface (tests/unit/test_rates.py, test_shepard_filter_raises_the_density_of_the_surface);
+that pressure lifts the top row a little, and each filtering, every 30 steps, lifts it
+again. The first-order MLS filter reproduces the hydrostatic density exactly up to the
+surface, but with the walls out of its sums lowers the level by 0.025 m over the first 40 s
+before it levels off; delta-SPH with its hydrostatic correction settles by about a
+centimetre and stays. Without any treatment the level holds for 20 s, then the pressure
+noise of plain continuity disorders the particles, and the stability monitor stops the run at
+51 s (energy growth in a closed tank).
+"""
+READING = " ".join(READING_TEXT.split())
 
 
 def page(rows: list[dict]) -> str:
