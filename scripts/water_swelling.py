@@ -107,10 +107,13 @@ filtering. The seed paper's set-up (repulsive walls, which never entered the sum
 0.3-1.5 % by 40 s. The Q* of the swelling runs are the higher ones (configuration 1, dx 0.1,
 waves 2-6: 0.039 with the fluid-only Shepard filter against 0.059 with the walls). The lift
 is an estimate (the block is at mid-depth; a uniform swelling over the depth is assumed).
-Open: over the 106 s of the 20-wave run delta-SPH compacts the water, its packing rising to
-1.10 and the mean surface at x = 3.5-6.5 m falling by 0.17 m; the fluid-only filters compact
-as fast up to 40 s, as far as they were run. The row without the drained water's return (put
-back on the surface above the block) says whether the return is part of it.
+A second defect showed in the 20-wave runs with delta-SPH: the water compacted (packing
+1.05 at 64 s, 1.10 at 105 s, the mean surface at x = 3.5-6.5 m 0.17 m lower), and the row
+without the drained water's return did not (1.006 at 64 s): each returned particle was put
+dx above the top of its own column only and could land closer than dx to a higher neighbour.
+Placed dx above the highest particle within dx (since 7f6d79e), the packing with the return
+is that without it (the row "return_fixed"). The Shepard rows with the return had both
+defects, the swelling partly offset by the compaction.
 """
 READING = " ".join(READING_TEXT.split())
 
