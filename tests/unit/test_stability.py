@@ -388,13 +388,15 @@ def test_a_returning_basin_puts_the_drained_water_back_on_the_surface(cases_dir)
         sphflume.setup(config, [overrides[0], overrides[2]])
 
 
+RETURNING = [
+    "numerics.particle_spacing=0.1",
+    "flume.shape.basin_drains=true",
+    "flume.shape.basin_returns=true",
+]
+
+
 def test_returned_particles_given_one_column_are_stacked(cases_dir) -> None:
-    overrides = [
-        "numerics.particle_spacing=0.1",
-        "flume.shape.basin_drains=true",
-        "flume.shape.basin_returns=true",
-    ]
-    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", overrides)
+    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", RETURNING)
     model = make_model(setup)
     zone_from, _ = setup.return_zone
     model.return_zone = (zone_from, zone_from + 1.5 * setup.dx)  # room for one column
@@ -414,12 +416,7 @@ def test_a_returned_particle_keeps_dx_from_a_higher_neighbour_column(cases_dir) 
     can stand higher than the slot's own: the particle goes dx above that one, so that it is
     no closer than dx to any particle (closer, it would carry a density its packing does not
     have, and continuity keeps the offset)."""
-    overrides = [
-        "numerics.particle_spacing=0.1",
-        "flume.shape.basin_drains=true",
-        "flume.shape.basin_returns=true",
-    ]
-    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", overrides)
+    setup = sphflume.setup(cases_dir / "saville" / "config1.toml", RETURNING)
     model = make_model(setup)
     dx = setup.dx
     zone_from, _ = setup.return_zone
