@@ -16,6 +16,7 @@ draining basin removed and returned, and the fall of the still-water level that 
 returned implies.
 
     python scripts/saville_long_runs.py --runs 1:0.1 [--threads 1] [--jobs 2]
+    python scripts/saville_long_runs.py --runs 1:0.1:leapfrog   # the same with the leapfrog
     python scripts/saville_long_runs.py --collect      # the pages from the kept results
 
 writes docs/validation/saville_long_runs.md. Each completed run's summary.json, CSV series,
@@ -67,6 +68,8 @@ SETTINGS = (
     "run.duration=106",
     "overtopping.last_wave=20",
 )
+# a run's variant (the third field of --runs, and its folder's suffix): settings on top of SETTINGS
+VARIANTS = {"": (), "leapfrog": ('numerics.integrator="leapfrog"',)}
 TARGET_HEIGHT = 1.0
 FIRST_HARMONIC = "offshore_incident_first_harmonic_height_m"
 # gauges beside the offshore one (x = 7 m) for the incident/reflected split: spacings of 1.5-5.5
@@ -75,19 +78,19 @@ ARRAY_X = (3.0, 5.0, 8.5)
 ARRAY_NAMES = tuple(array_gauge_name(x) for x in ARRAY_X)
 
 
-def folder(config: int, dx: float) -> Path:
-    return OUT / f"config{config}_dx{dx:g}"
+def folder(config: int, dx: float, variant: str = "") -> Path:
+    return OUT / f"config{config}_dx{dx:g}{'_' + variant if variant else ''}"
 
 
-def run(spec: tuple[int, float], threads: int) -> str:
-    config, dx = spec
-    out = folder(config, dx)
+def run(spec: tuple[int, float, str], threads: int) -> str:
+    config, dx, variant = spec
+    out = folder(config, dx, variant)
     if _finished(out):
         return f"{out.name}: done earlier"
     case = ROOT / "cases" / "saville" / f"config{config}.toml"
     command = [sys.executable, "-m", "sphflume", "run", str(case), "--out", str(out)]
     command += ["--set", f"numerics.particle_spacing={dx}", "--threads", str(threads)]
-    for setting in (*SETTINGS, gauges_setting(case)):
+    for setting in (*SETTINGS, *VARIANTS[variant], gauges_setting(case)):
         command += ["--set", setting]
     # An interrupted run (a stopped session, a signal) goes on from its last checkpoint; its
     # record keeps the commit it started at and says from which commit it was resumed.
@@ -175,7 +178,7 @@ def run_lines(path: Path) -> list[str]:
         f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m{label} "
         f"(`cases/saville/long_results/{path.name}`)",
         "",
-        f"Commit {record['commit']}; {summary['steps']:,} steps to t = "
+        f"Commit {record['commit']}; {integrator(summary)}; {summary['steps']:,} steps to t = "
         f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
         f"{summary['threads']} thread(s); status {summary['status']}; particles lost "
         f"{balance['particles_lost']}.",
@@ -263,6 +266,12 @@ def offset_limit(path: Path, summary: dict) -> float:
     )
 
 
+def integrator(summary: dict) -> str:
+    """The run's integrator, in words."""
+    name = summary["inputs"]["numerics"].get("integrator", "predictor_corrector")
+    return name.replace("_", "-")
+
+
 def _fall(balance: dict) -> float:
     """The still-water level's fall; a returned basin's round-off (under 0.5 mm) shown as 0."""
     fall = balance.get("still_water_level_fall_m", 0.0)
@@ -312,12 +321,12 @@ def window_table(kept: Path = KEPT) -> list[str]:
     dx, Q* over waves 2-20 and 2-6, the wave volumes' mean and spread, the offshore heights,
     the still-water level's fall, and what the run cost."""
     lines = [
-        "| case | dx (m) | density treatment | particles | wall time (s) | commit "
+        "| case | dx (m) | integrator | density treatment | particles | wall time (s) | commit "
         "| Q*, waves 2-20 | Q*, waves 2-6 "
         "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H (max - min) | "
         "incident heights at x = 7 m within 10 % of H | incident first harmonic (2 a1) within "
         "10 % of H | level fall (m) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path in kept_runs(kept):
         summary, block, short = analysed(path)
@@ -332,7 +341,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
             f"{_g(window.get('wave_volume_mean_m2'))} +- {_g(window.get('wave_volume_std_m2'))}"
         )
         lines.append(
-            f"| {summary['case']} | {summary['particle_spacing_m']:g} | "
+            f"| {summary['case']} | {summary['particle_spacing_m']:g} | {integrator(summary)} | "
             f"{density_treatment(summary, [path / 'script_run.json'], ROOT)} | "
             f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | "
             f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
@@ -393,17 +402,21 @@ def page() -> str:
     return "\n".join(lines)
 
 
-def run_spec(text: str) -> list[tuple[int, float]]:
+def run_spec(text: str) -> list[tuple[int, float, str]]:
     specs = []
     for item in text.split(","):
-        config, _, dx = item.partition(":")
-        specs.append((int(config), float(dx)))
+        config, dx, *variant = item.split(":")
+        if variant and variant[0] not in VARIANTS:
+            raise argparse.ArgumentTypeError(f"variant {variant[0]!r}: one of {list(VARIANTS)[1:]}")
+        specs.append((int(config), float(dx), variant[0] if variant else ""))
     return specs
 
 
 def main() -> None:
     def runs_option(parser: argparse.ArgumentParser) -> None:
-        parser.add_argument("--runs", type=run_spec, default=[(1, 0.1)], help="CONFIG:DX,...")
+        parser.add_argument(
+            "--runs", type=run_spec, default=[(1, 0.1, "")], help="CONFIG:DX[:VARIANT],..."
+        )
 
     description = __doc__.split("\n\n")[0]
     run_then_write(description, lambda a: a.runs, run, PAGE, page, ROOT, runs_option)
