@@ -1,13 +1,14 @@
 """An irregular sea in a flat flume, measured: issue 16's generation and reflection tests.
 
-The flume (tests/data/irregular_flume.toml, here at dx = 0.02 m): d = 0.4 m, a JONSWAP sea of
-Hm0 = 0.06 m, Tp = 1.2 s (L = 1.94 m at Tp), gamma 3.3, seed 0, from an absorbing piston, for
-130 s (about 120 waves of Tm = 1 s after the ramp). Two ends: a vertical wall at x = 4 m
-("wall"), and a 1:10 beach from x = 2.8 m that runs up out of the water ("beach"). A three-gauge
-array 1 L from the paddle (x = 1.94, 2.134 and 2.464 m: 0.1 L and 0.27 L apart) splits the sea
-into its incident and reflected parts (least squares per frequency, Mansard & Funke). Asked:
-the incident Hm0 and Tp at 1 L within 10 % and 5 % of the target, and a reflection
-coefficient above 0.9 at the wall and much lower above the beach.
+The flume is tests/data/irregular_flume_long.toml (the case of
+tests/validation/test_irregular_flume.py, which asserts what this page shows): d = 0.4 m, a
+JONSWAP sea of Hm0 = 0.06 m, Tp = 1.2 s (L = 1.94 m at Tp), gamma 3.3, seed 0, from an
+absorbing piston, dx = 0.02 m, for 130 s (about 120 waves of Tm = 1 s after the ramp). Two
+ends: a vertical wall at x = 4 m ("wall"), and a 1:10 beach from x = 2.8 m that runs up out of
+the water ("beach"). A three-gauge array 1 L from the paddle (x = 1.94, 2.134 and 2.464 m: 0.1 L
+and 0.27 L apart) splits the sea into its incident and reflected parts (least squares per
+frequency, Mansard & Funke). Asked: the incident Hm0 and Tp at 1 L within 10 % and 5 % of the
+target, and a reflection coefficient above 0.9 at the wall and much lower above the beach.
 
     python scripts/irregular_flume.py [--threads 1] [--jobs 2]   # runs into runs/irregular_flume
     python scripts/irregular_flume.py --collect                  # the page from the runs
@@ -26,23 +27,16 @@ sys.path.insert(0, str(ROOT / "scripts"))
 
 from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
-CASE = ROOT / "tests" / "data" / "irregular_flume.toml"
+CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 OUT = ROOT / "runs" / "irregular_flume"
 PAGE = ROOT / "docs" / "validation" / "irregular_flume.md"
 HM0, TP = 0.06, 1.2
-COMMON = ("numerics.particle_spacing=0.02", "run.duration=130.0", "output.snapshot_interval=10.0")
-GAUGES = (
-    'gauges=[{name="a1", x=1.94}, {name="a2", x=2.134}, {name="a3", x=2.464}]',
-    'wave_analysis=[{name="array", gauges=["a1", "a2", "a3"]}]',
-)
-RUNS = {
-    "wall": ("flume.shape.points=[[0.0, 0.0], [4.0, 0.0]]",),
-    "beach": ("flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]",),
-}
+# the case ends in the wall; the beach replaces it
+RUNS = {"wall": (), "beach": ("flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]",)}
 
 
 def overrides(name: str) -> list[str]:
-    return [*COMMON, *GAUGES, *RUNS[name]]
+    return list(RUNS[name])
 
 
 def run(name: str, threads: int) -> str:
