@@ -27,6 +27,10 @@ written; the run folders stay in runs/saville_long. The runs made before b5345ed
 Shepard filter with the wall particles in its sums, with which the water swelled
 (docs/validation/water_swelling.md); their folders end in ``_shepard_walls`` and the table
 says so: they are kept for comparison, not as results. The shipped cases now have delta-SPH.
+Wall times are of one thread with another run beside it on the 2-core VM, whose CPU changed
+between sessions: the runs record theirs since a75c1c1; every page written before, these
+runs' included, was written on an "Intel(R) Xeon(R) Processor". Compare wall times of one
+CPU only.
 """
 
 from __future__ import annotations
@@ -180,8 +184,8 @@ def run_lines(path: Path) -> list[str]:
         "",
         f"Commit {record['commit']}; {integrator(summary)}; {summary['steps']:,} steps to t = "
         f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
-        f"{summary['threads']} thread(s); status {summary['status']}; particles lost "
-        f"{balance['particles_lost']}.",
+        f"{summary['threads']} thread(s) of {cpu(record)}; status {summary['status']}; "
+        f"particles lost {balance['particles_lost']}.",
         "",
         "| wave | start (s) | complete | overtopped volume (m^2/m) | height at x = 7 m (m) | "
         "against H = 1 m | incident height at x = 7 m (m) | against H | incident first "
@@ -266,6 +270,11 @@ def offset_limit(path: Path, summary: dict) -> float:
     )
 
 
+def cpu(record: dict) -> str:
+    """The CPU a run ran on, where its record says (runs from before a75c1c1 do not)."""
+    return record.get("cpu", "CPU not recorded")
+
+
 def integrator(summary: dict) -> str:
     """The run's integrator, in words."""
     name = summary["inputs"]["numerics"].get("integrator", "predictor_corrector")
@@ -321,12 +330,12 @@ def window_table(kept: Path = KEPT) -> list[str]:
     dx, Q* over waves 2-20 and 2-6, the wave volumes' mean and spread, the offshore heights,
     the still-water level's fall, and what the run cost."""
     lines = [
-        "| case | dx (m) | integrator | density treatment | particles | wall time (s) | commit "
-        "| Q*, waves 2-20 | Q*, waves 2-6 "
+        "| case | dx (m) | integrator | density treatment | particles | wall time (s) | CPU "
+        "| commit | Q*, waves 2-20 | Q*, waves 2-6 "
         "| volume per wave, 2-20 (m^2/m) | heights at x = 7 m within 10 % of H (max - min) | "
         "incident heights at x = 7 m within 10 % of H | incident first harmonic (2 a1) within "
         "10 % of H | level fall (m) | status |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for path in kept_runs(kept):
         summary, block, short = analysed(path)
@@ -343,7 +352,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
         lines.append(
             f"| {summary['case']} | {summary['particle_spacing_m']:g} | {integrator(summary)} | "
             f"{density_treatment(summary, [path / 'script_run.json'], ROOT)} | "
-            f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | "
+            f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | {cpu(record)} | "
             f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
             f"{spread} | {within_target(heights)} | "
             f"{within_target(incident) if incident else '-'} | "

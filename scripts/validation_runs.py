@@ -67,9 +67,9 @@ def run_recorded(
     command: list[str], out: Path, log: Path, root: Path, keep_record: bool = False
 ) -> int:
     """Run ``python -m sphflume run ...`` into ``out``, its output into ``log``, after writing
-    ``out/script_run.json`` (the commit and command the page shows beside the run). With
-    ``keep_record`` (a resumed run) the record it started with stays, and gains the commit
-    and command of each resumption."""
+    ``out/script_run.json`` (the commit, CPU and command the page shows beside the run). With
+    ``keep_record`` (a resumed run) the record it started with stays, and gains the commit,
+    CPU and command of each resumption."""
     import json
     import subprocess
 
@@ -77,7 +77,8 @@ def run_recorded(
 
     out.mkdir(parents=True, exist_ok=True)
     path = out / "script_run.json"
-    now = {"commit": machine()["commit"], "command": " ".join(command[2:])}
+    info = machine()
+    now = {"commit": info["commit"], "cpu": info["cpu"], "command": " ".join(command[2:])}
     if keep_record and path.exists():
         record = json.loads(path.read_text(encoding="utf-8"))
         record.setdefault("resumed", []).append(now)
