@@ -28,7 +28,7 @@ Shepard filter with the wall particles in its sums, with which the water swelled
 (docs/validation/water_swelling.md); their folders end in ``_shepard_walls`` and the table
 says so: they are kept for comparison, not as results. The shipped cases now have delta-SPH.
 Wall times are of one thread with another run beside it on the 2-core VM, whose CPU changed
-between sessions: the runs record theirs since a75c1c1; every page written before, these
+between sessions: the runs record theirs since 111a0f4; every page written before, these
 runs' included, was written on an "Intel(R) Xeon(R) Processor". Compare wall times of one
 CPU only.
 """
@@ -271,7 +271,7 @@ def offset_limit(path: Path, summary: dict) -> float:
 
 
 def cpu(record: dict) -> str:
-    """The CPU a run ran on, where its record says (runs from before a75c1c1 do not)."""
+    """The CPU a run ran on, where its record says (runs from before 111a0f4 do not)."""
     return record.get("cpu", "CPU not recorded")
 
 
