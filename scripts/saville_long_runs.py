@@ -73,7 +73,13 @@ SETTINGS = (
     "overtopping.last_wave=20",
 )
 # a run's variant (the third field of --runs, and its folder's suffix): settings on top of SETTINGS
-VARIANTS = {"": (), "leapfrog": ('numerics.integrator="leapfrog"',)}
+# (cfl0.2001: the same run nudged, for the scatter of Q* between two runs that differ by
+# round-off-size causes, against which an integrator's difference is judged)
+VARIANTS = {
+    "": (),
+    "leapfrog": ('numerics.integrator="leapfrog"',),
+    "cfl0.2001": ("numerics.cfl=0.2001",),
+}
 TARGET_HEIGHT = 1.0
 FIRST_HARMONIC = "offshore_incident_first_harmonic_height_m"
 # gauges beside the offshore one (x = 7 m) for the incident/reflected split: spacings of 1.5-5.5
@@ -277,8 +283,10 @@ def cpu(record: dict) -> str:
 
 def integrator(summary: dict) -> str:
     """The run's integrator, in words."""
-    name = summary["inputs"]["numerics"].get("integrator", "predictor_corrector")
-    return name.replace("_", "-")
+    numerics = summary["inputs"]["numerics"]
+    name = numerics.get("integrator", "predictor_corrector").replace("_", "-")
+    cfl = numerics.get("cfl", 0.2)
+    return name if cfl == 0.2 else f"{name}, CFL {cfl:g}"
 
 
 def _fall(balance: dict) -> float:

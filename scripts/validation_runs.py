@@ -63,6 +63,18 @@ def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) 
     ]
 
 
+# what the scripts write themselves: changes there do not make a run's code uncommitted
+RESULTS = (
+    "docs",
+    "cases/saville/VALIDATION.md",
+    "cases/saville/VALIDATION_error_vs_wall_time.png",
+    "cases/saville/long_results",
+    "cases/saville/results",
+    "README.md",
+    "CHANGELOG.md",
+)
+
+
 def run_recorded(
     command: list[str], out: Path, log: Path, root: Path, keep_record: bool = False
 ) -> int:
@@ -77,7 +89,7 @@ def run_recorded(
 
     out.mkdir(parents=True, exist_ok=True)
     path = out / "script_run.json"
-    info = machine()
+    info = machine(RESULTS)
     now = {"commit": info["commit"], "cpu": info["cpu"], "command": " ".join(command[2:])}
     if keep_record and path.exists():
         record = json.loads(path.read_text(encoding="utf-8"))
