@@ -106,6 +106,7 @@ def profile(
                 schedule.due(simulation.t)
         while simulation.t < skip:
             simulation.step(setup.case.run.duration)
+        totals.clear()  # the passes were timed through the skipped stretch too
         model.neighbours.update = timed("neighbour list", model.neighbours.update)
         scheme = model.scheme
         model.scheme = scheme._replace(
