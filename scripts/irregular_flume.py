@@ -57,11 +57,13 @@ def measured(folder: Path) -> dict:
     (entry,) = summary["wave_analysis"]
     return {
         "entry": entry,
-        "particles": summary["particles"],
+        "particles": summary["particles"]["total"],
         "wall_time_s": summary["wall_time_s"],
         "threads": summary.get("threads"),
         "status": summary["status"],
         "commit": json.loads((folder / "script_run.json").read_text())["commit"],
+        "cpu": json.loads((folder / "script_run.json").read_text()).get("cpu", "CPU not recorded"),
+        "simulated_time_s": summary["simulated_time_s"],
     }
 
 
@@ -70,8 +72,8 @@ def page() -> str:
         "An irregular sea in a flat flume (issue 16)", "irregular_flume.py", PAGE, ROOT, __doc__
     )
     lines += [
-        "| end | particles | wall time (s) | commit | window (s) | waves at a1 | Hm0 at a1 (m) "
-        "| incident Hm0 (m) | against 0.06 m | incident Tp (s) | against 1.2 s | "
+        "| end | particles | wall time (s) | CPU, commit | window (s) | waves at a1 "
+        "| Hm0 at a1 (m) | incident Hm0 (m) | against 0.06 m | incident Tp (s) | against 1.2 s | "
         "incident Tm-1,0 (s) | reflection coefficient |",
         "|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
@@ -81,11 +83,16 @@ def page() -> str:
             lines.append(f"| {name} | not run | | | | | | | | | | | |")
             continue
         m = measured(folder)
+        if m["status"] != "completed":
+            stopped = f"{m['status']} at t = {m['simulated_time_s']:.1f} s"
+            lines.append(f"| {name} | {stopped} | | | | | | | | | | | |")
+            continue
         entry = m["entry"]
         incident = entry["split"]["incident"]
         window = entry["window"]
         lines.append(
-            f"| {name} | {m['particles']:,} | {m['wall_time_s']:,.0f} | {m['commit']} | "
+            f"| {name} | {m['particles']:,} | {m['wall_time_s']:,.0f} | "
+            f"{m['cpu']}, {m['commit']} | "
             f"{window['t_start_s']:.1f}-{window['t_end_s']:.1f} | "
             f"{entry['statistics']['a1']['zero_crossing']['waves']} | "
             f"{entry['statistics']['a1']['spectral']['hm0']:.4f} | {incident['hm0']:.4f} | "

@@ -12,6 +12,10 @@ a reflection coefficient above 0.9 at the wall and a much lower one above the be
 for the beach, 0.3: a 1:10 slope under this sea has an Iribarren number of about 0.6 and
 laboratory reflection of under 0.1 (Seelig and Ahrens' 1.1 xi^2 / (5.5 + xi^2) = 0.07); the
 bound leaves room for the split's own error at the array's ends of the band.
+
+Not met yet: the wall run of 2026-12-17 (docs/validation/irregular_flume.md, 4,526 s on one
+thread) has the incident Hm0 12 % low (0.0527 m) and Kr 0.90, so this test fails on it; the
+beach run is still to be made.
 """
 
 from __future__ import annotations
