@@ -13,7 +13,8 @@ target, and a reflection coefficient above 0.9 at the wall and much lower above 
     python scripts/irregular_flume.py [--threads 1] [--jobs 2]   # runs into runs/irregular_flume
     python scripts/irregular_flume.py --collect                  # the page from the runs
 
-writes docs/validation/irregular_flume.md.
+writes docs/validation/irregular_flume.md; each completed run's summary, record and gauge
+series are kept in docs/validation/irregular_flume_runs (in git), from which the page is written.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ from validation_runs import page_header, run_recorded, run_then_write  # noqa: E
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 OUT = ROOT / "runs" / "irregular_flume"
 PAGE = ROOT / "docs" / "validation" / "irregular_flume.md"
+KEPT = ROOT / "docs" / "validation" / "irregular_flume_runs"
+KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
 HM0, TP = 0.06, 1.2
 # the case ends in the wall; the beach replaces it
 RUNS = {"wall": (), "beach": ("flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]",)}
@@ -41,14 +44,32 @@ def overrides(name: str) -> list[str]:
 
 def run(name: str, threads: int) -> str:
     out = OUT / name
-    if (out / "summary.json").exists():
-        return f"{name}: done earlier"
+    if _completed(KEPT / name):
+        return f"{name}: done earlier (kept in {KEPT.relative_to(ROOT)})"
     command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
     command += ["--threads", str(threads), "--overwrite"]
     for value in overrides(name):
         command += ["--set", value]
     code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
+    if _completed(out):
+        keep(out, KEPT / name)
     return f"{name}: exit {code}"
+
+
+def _completed(folder: Path) -> bool:
+    path = folder / "summary.json"
+    return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
+
+
+def keep(out: Path, target: Path) -> None:
+    """Copy what the page needs of a completed run into the repository (file by file,
+    atomically): run folders do not outlive a session."""
+    import shutil
+
+    target.mkdir(parents=True, exist_ok=True)
+    for name in KEPT_FILES:
+        shutil.copyfile(out / name, target / f".{name}.tmp")
+        (target / f".{name}.tmp").replace(target / name)
 
 
 def measured(folder: Path) -> dict:
@@ -78,7 +99,7 @@ def page() -> str:
         "|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for name in RUNS:
-        folder = OUT / name
+        folder = KEPT / name if (KEPT / name / "summary.json").exists() else OUT / name
         if not (folder / "summary.json").exists():
             lines.append(f"| {name} | not run | | | | | | | | | | | |")
             continue
