@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
+from validation_runs import keep_files, page_header, run_recorded, run_then_write  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 OUT = ROOT / "runs" / "irregular_flume"
@@ -52,7 +52,7 @@ def run(name: str, threads: int) -> str:
         command += ["--set", value]
     code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
     if _completed(out):
-        keep(out, KEPT / name)
+        keep_files(out, KEPT / name, KEPT_FILES)
     return f"{name}: exit {code}"
 
 
@@ -61,20 +61,10 @@ def _completed(folder: Path) -> bool:
     return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
 
 
-def keep(out: Path, target: Path) -> None:
-    """Copy what the page needs of a completed run into the repository (file by file,
-    atomically): run folders do not outlive a session."""
-    import shutil
-
-    target.mkdir(parents=True, exist_ok=True)
-    for name in KEPT_FILES:
-        shutil.copyfile(out / name, target / f".{name}.tmp")
-        (target / f".{name}.tmp").replace(target / name)
-
-
 def measured(folder: Path) -> dict:
     """The array's analysis and the run's cost, from its summary."""
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    record = json.loads((folder / "script_run.json").read_text(encoding="utf-8"))
     (entry,) = summary["wave_analysis"]
     return {
         "entry": entry,
@@ -82,8 +72,8 @@ def measured(folder: Path) -> dict:
         "wall_time_s": summary["wall_time_s"],
         "threads": summary.get("threads"),
         "status": summary["status"],
-        "commit": json.loads((folder / "script_run.json").read_text())["commit"],
-        "cpu": json.loads((folder / "script_run.json").read_text()).get("cpu", "CPU not recorded"),
+        "commit": record["commit"],
+        "cpu": record.get("cpu", "CPU not recorded"),
         "simulated_time_s": summary["simulated_time_s"],
     }
 

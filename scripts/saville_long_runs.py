@@ -49,6 +49,7 @@ from validation_runs import (  # noqa: E402
     array_gauge_name,
     density_treatment,
     gauges_override,
+    keep_files,
     page_header,
     run_recorded,
     run_then_write,
@@ -134,16 +135,10 @@ def _finished(out: Path) -> bool:
 
 def keep(out: Path) -> None:
     """Copy what the pages need of a finished run into KEPT (atomically, file by file)."""
-    import shutil
-
     from sphflume.checkpoint import read_checkpoint
 
     target = KEPT / out.name
-    target.mkdir(parents=True, exist_ok=True)
-    for name in KEPT_FILES:
-        if (out / name).exists():
-            shutil.copyfile(out / name, target / f".{name}.tmp")
-            (target / f".{name}.tmp").replace(target / name)
+    keep_files(out, target, KEPT_FILES)
     state = read_checkpoint(out / CHECKPOINT).particles.get("wavemaker")
     paddle = {"offset_m": None if state is None else float(state[0])}
     (target / "paddle.json").write_text(json.dumps(paddle, indent=1), encoding="utf-8")

@@ -101,6 +101,18 @@ def run_recorded(
         return subprocess.call(command, cwd=root, stdout=stream, stderr=stream)
 
 
+def keep_files(out: Path, target: Path, names: Iterable[str]) -> None:
+    """Copy the files ``names`` of a finished run folder ``out`` that exist into ``target``
+    (in git: run folders do not outlive a session), each atomically."""
+    import shutil
+
+    target.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        if (out / name).exists():
+            shutil.copyfile(out / name, target / f".{name}.tmp")
+            (target / f".{name}.tmp").replace(target / name)
+
+
 # the commit from which the density filters' sums leave the wall particles out: runs of a
 # filter from before it have the water's swelling (docs/validation/water_swelling.md)
 FLUID_ONLY_SINCE = "b5345ed"

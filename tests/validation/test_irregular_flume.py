@@ -26,7 +26,8 @@ import pytest
 
 import sphflume
 
-# about 25 minutes a run on one thread: outside the default run
+# 75 minutes for the wall run on one thread of the 2-core VM beside another run (4,526 s):
+# outside the default run
 pytestmark = [pytest.mark.validation, pytest.mark.slow]
 
 HM0, TP = 0.06, 1.2
