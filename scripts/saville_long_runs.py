@@ -366,6 +366,37 @@ def window_table(kept: Path = KEPT) -> list[str]:
     return lines
 
 
+def variant_table(kept: Path = KEPT) -> list[str]:
+    """Each variant run (VARIANTS) against the run it varies: the difference of Q* over waves
+    2-20, and how well 19 waves can know it, from the per-wave volumes' differences (their
+    standard deviation, the standard error of their mean, and the waves a 3 % standard error
+    would take)."""
+    lines = [
+        "| run | against | Q*, waves 2-20 | its Q* | difference | standard deviation of the "
+        "per-wave differences (m^2/m) | standard error of their mean, of the volume per wave "
+        "| waves for a 3 % standard error |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for path in kept_runs(kept):
+        base_name, _, variant = path.name.rpartition("_")
+        base = kept / base_name
+        if variant not in VARIANTS or not (base / "summary.json").exists():
+            continue
+        _, block, _ = analysed(path)
+        _, base_block, _ = analysed(base)
+        volumes = window_values(block["waves"], "overtopped_volume_m2")
+        base_volumes = window_values(base_block["waves"], "overtopped_volume_m2")
+        differences = np.subtract(volumes, base_volumes)
+        spread = float(np.std(differences, ddof=1))
+        error = spread / np.sqrt(differences.size) / float(np.mean(base_volumes))
+        lines.append(
+            f"| {path.name} | {base_name} | {_g(block['q_star'])} | {_g(base_block['q_star'])} "
+            f"| {block['q_star'] / base_block['q_star'] - 1:+.1%} | {spread:.3f} | {error:.1%} "
+            f"| {differences.size * (error / 0.03) ** 2:.0f} |"
+        )
+    return lines
+
+
 def paddle_figure(runs: list[Path]) -> list[str]:
     """The absorbing paddle's offset from its target motion over each run that wrote
     paddle.csv, in FIGURE; the page's lines that show it (none without such a run)."""
@@ -408,7 +439,9 @@ def paddle_figure(runs: list[Path]) -> list[str]:
 def page() -> str:
     title = "Saville overtopping over 20 waves (issue 15)"
     lines = page_header(title, "saville_long_runs.py", PAGE, ROOT, __doc__)
-    lines += ["## All runs", "", *window_table(), "", *paddle_figure(kept_runs())]
+    lines += ["## All runs", "", *window_table(), ""]
+    lines += ["## Variants against the run they vary", "", *variant_table(), ""]
+    lines += paddle_figure(kept_runs())
     for path in kept_runs():
         lines += run_lines(path)
     return "\n".join(lines)
