@@ -1,0 +1,385 @@
+"""Where the irregular flume's sea loses its height: generation or the way, and resolution.
+
+The wall run of scripts/irregular_flume.py (docs/validation/irregular_flume.md) has an
+incident Hm0 12 % under the target 1 L from the paddle, and the deficit grows with frequency.
+A paddle that makes too little would give the same deficit at every distance; a sea damped
+on its way, one that grows with the distance, and that shrinks as dx does if it is numerical.
+So the same flume (tests/data/irregular_flume_long.toml: d = 0.4 m, JONSWAP Hm0 = 0.06 m,
+Tp = 1.2 s, gamma 3.3, seed 0, its 271 components, the wall at 4 m) runs 32 s at dx = 0.025,
+0.02 and 0.015 m (Hm0 / dx = 2.4, 3 and 4) with a second three-gauge array 0.5 L from the
+paddle beside the 1 L one, and each array's incident sea (least squares per frequency,
+Mansard & Funke) is set against the target sea propagated without loss to the array's first
+gauge, over the same window and Welch segments, band by band. The energy the reflected sea
+has lost on its way to the wall and back (4.1 m more than the 1 L array's incident sea) is
+the third measure: if the loss is the way's, Kr^2 = (E_1L / E_0.5L)^(4.12 / 0.97) band by band
+(the wall reflects all, the absorbing paddle is not on that way). The 130 s wall run at
+dx 0.02 is analysed alike (its 1 L array only).
+
+    python scripts/irregular_resolution.py [--jobs 2]     # runs into runs/irregular_resolution
+    python scripts/irregular_resolution.py --collect      # the page from the runs
+
+writes docs/validation/irregular_resolution.md; each completed run's summary, record and
+gauge series are kept in docs/validation/irregular_resolution_runs (in git).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "scripts"))
+
+from validation_runs import (  # noqa: E402
+    gauges_override,
+    keep_files,
+    page_header,
+    run_recorded,
+    run_then_write,
+)
+
+CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
+OUT = ROOT / "runs" / "irregular_resolution"
+PAGE = ROOT / "docs" / "validation" / "irregular_resolution.md"
+KEPT = ROOT / "docs" / "validation" / "irregular_resolution_runs"
+LONG_RUN = ROOT / "docs" / "validation" / "irregular_flume_runs" / "wall"
+KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
+DURATION = 48.0
+COMPONENTS = 271  # the 130 s case's count (the count follows run.duration): the same sea
+SPACINGS = {"dx0.025": 0.025, "dx0.02": 0.02, "dx0.015": 0.015}
+# the case's 1 L array (a1-a3) and the same array moved to 0.5 L
+ARRAYS = {
+    "0.5 L": (("b1", 0.97), ("b2", 1.164), ("b3", 1.494)),
+    "1 L": (("a1", 1.94), ("a2", 2.134), ("a3", 2.464)),
+}
+WALL_X = 4.0
+BANDS = ((0.5, 0.8), (0.8, 1.2), (1.2, 1.6), (1.6, 2.2), (2.2, 3.0))  # in multiples of fp
+SEGMENT_SECONDS = 12.0  # 10 Tp: three half-overlapping segments in the short runs' window
+
+
+def overrides(name: str) -> list[str]:
+    gauges = [gauge for array in ARRAYS.values() for gauge in array]
+    return [
+        f"numerics.particle_spacing={SPACINGS[name]}",
+        f"run.duration={DURATION}",
+        f"wavemaker.components={COMPONENTS}",
+        "output.snapshot_interval=8.0",
+        gauges_override(gauges),
+    ]
+
+
+def run(name: str, threads: int) -> str:
+    out = OUT / name
+    if _completed(KEPT / name):
+        return f"{name}: done earlier (kept in {KEPT.relative_to(ROOT)})"
+    command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
+    command += ["--threads", str(threads), "--overwrite"]
+    for value in overrides(name):
+        command += ["--set", value]
+    code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
+    if _completed(out):
+        keep_files(out, KEPT / name, KEPT_FILES)
+    return f"{name}: exit {code}"
+
+
+def _completed(folder: Path) -> bool:
+    path = folder / "summary.json"
+    return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
+
+
+def _read_gauges(folder: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    data = np.genfromtxt(folder / "gauges.csv", delimiter=",", names=True)
+    return data["t"], {name: data[name] for name in data.dtype.names if name != "t"}
+
+
+def band_energies(frequency: np.ndarray, density: np.ndarray, fp: float) -> np.ndarray:
+    """The variance in each of BANDS [m^2]."""
+    df = frequency[1] - frequency[0]
+    return np.array(
+        [
+            np.sum(density[(frequency > low * fp) & (frequency <= high * fp)]) * df
+            for low, high in BANDS
+        ]
+    )
+
+
+def lossless_sea(sim, t: np.ndarray, distance: float) -> np.ndarray:
+    """The paddle's target sea after ``distance`` metres of travel without loss: each
+    component delayed by its phase and its front (the paddle's ramp) by its group velocity."""
+    from sphflume.wavemaker import ramp, wavenumber
+
+    sea, depth = sim.motion.components, sim.case.flume.water_depth
+    k = np.array([wavenumber(1.0 / f, depth) for f in sea.frequency])
+    kd = k * depth
+    group_velocity = 0.5 * (1.0 + 2.0 * kd / np.sinh(2.0 * kd)) * sea.omega / k
+    delay = distance / group_velocity
+    front = ramp(np.subtract.outer(t, delay), sim.motion.ramp_time)
+    angles = np.multiply.outer(t, sea.omega) - k * distance + sea.phase
+    return (front * np.cos(angles)) @ sea.amplitude
+
+
+def synthetic_gauges(folder: Path, amplitude: float, reflection: float) -> None:
+    """A gauges.csv in ``folder`` that a lossless flume would record: the target sea scaled by
+    ``amplitude`` and its reflection from the wall scaled by ``reflection`` again, at every
+    gauge of both arrays, over DURATION (the analysis's own check)."""
+    from sphflume.api import setup
+
+    sim = setup(CASE, [f"wavemaker.components={COMPONENTS}"])
+    t = np.arange(0.0, DURATION + 1e-9, 0.02)
+    columns = {"t": t}
+    for gauges in ARRAYS.values():
+        for name, x in gauges:
+            incident = lossless_sea(sim, t, x)
+            reflected = lossless_sea(sim, t, x + 2.0 * (WALL_X - x))
+            columns[name] = amplitude * (incident + reflection * reflected)
+    folder.mkdir(parents=True, exist_ok=True)
+    np.savetxt(
+        folder / "gauges.csv",
+        np.column_stack(list(columns.values())),
+        delimiter=",",
+        header=",".join(columns),
+        comments="",
+    )
+
+
+def analyse(folder: Path, window: tuple[float, float] | None = None) -> dict:
+    """Each array's incident energy by band over that of the lossless target at its first
+    gauge, and its reflected energy over that of the lossless target reflected by the wall,
+    over ``window`` (default: from the default start of the 1 L array to the record's end)."""
+    from sphflume.api import setup
+    from sphflume.diagnostics.spectral import welch_spectrum
+    from sphflume.diagnostics.spectral_split import split_spectra
+    from sphflume.diagnostics.wave_analysis import default_start
+
+    sim = setup(CASE, [f"wavemaker.components={COMPONENTS}"])
+    depth = sim.case.flume.water_depth
+    fp = 1.0 / sim.case.wavemaker.peak_period
+    t, records = _read_gauges(folder)
+    t0, t1 = window or (default_start(sim, [x for _, x in ARRAYS["1 L"]]), float(t[-1]))
+    inside = (t >= t0) & (t <= t1)
+    result: dict = {"window_s": [t0, t1], "arrays": {}}
+    for label, gauges in ARRAYS.items():
+        if not all(name in records for name, _ in gauges):
+            continue
+        x = [position for _, position in gauges]
+        eta = np.array([records[name][inside] for name, _ in gauges])
+        split = split_spectra(t[inside], eta, x, depth, SEGMENT_SECONDS, (0.5 * fp, 3.0 * fp))
+        travel = x[0] - sim.profile.x_start
+        lossless = {
+            "incident": lossless_sea(sim, t[inside], travel),
+            "reflected": lossless_sea(sim, t[inside], travel + 2.0 * (WALL_X - x[0])),
+        }
+        target = {
+            part: welch_spectrum(t[inside], series, SEGMENT_SECONDS)
+            for part, series in lossless.items()
+        }
+        measured = {"incident": split.incident, "reflected": split.reflected}
+        energy = {
+            (source, part): band_energies(
+                spectra[part].frequency, _usable(split, spectra[part]), fp
+            )
+            for source, spectra in (("measured", measured), ("target", target))
+            for part in lossless
+        }
+        result["arrays"][label] = {
+            "x_m": x,
+            "incident_hm0_m": split.incident_statistics.hm0,
+            "target_hm0_m": 4.0 * math.sqrt(float(np.sum(energy["target", "incident"]))),
+            "reflection_coefficient": split.reflection_coefficient,
+            "incident_over_target": list(
+                energy["measured", "incident"] / energy["target", "incident"]
+            ),
+            "reflected_over_target": list(
+                energy["measured", "reflected"] / energy["target", "reflected"]
+            ),
+        }
+    return result
+
+
+def _usable(split, spectrum) -> np.ndarray:
+    """The density at the split's well-conditioned frequencies within 0.5-3 fp, else 0."""
+    low, high = split.band_hz
+    f = spectrum.frequency
+    return np.where(split.usable & (f > low) & (f <= high), spectrum.density, 0.0)
+
+
+def _band_header() -> str:
+    return " | ".join(f"{low:g}-{high:g} fp" for low, high in BANDS)
+
+
+def _cells(values: list[float]) -> str:
+    return " | ".join(f"{value:.2f}" for value in values)
+
+
+CHECK_AMPLITUDE, CHECK_REFLECTION = 0.8, 0.6
+
+
+def _target_shares() -> list[float]:
+    """Each band's share of the target JONSWAP spectrum's energy over 0.5-3 fp."""
+    from sphflume.sea_state import jonswap
+
+    fp = 1.0 / 1.2
+    f = np.linspace(0.5 * fp, 3.0 * fp, 100_001)
+    density = jonswap(f, 0.06, 1.2, 3.3)
+    total = np.trapezoid(density, f)
+    return [
+        float(np.trapezoid(np.where((f > low * fp) & (f <= high * fp), density, 0.0), f) / total)
+        for low, high in BANDS
+    ]
+
+
+def _method_check() -> dict:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        synthetic_gauges(Path(folder), CHECK_AMPLITUDE, CHECK_REFLECTION)
+        return analyse(Path(folder))
+
+
+def _runs() -> list[tuple[str, Path]]:
+    """The runs the page shows, each with the folder its files are in (kept, else runs/)."""
+    found = [("130 s run, dx 0.02", LONG_RUN)]
+    for name in SPACINGS:
+        folder = KEPT / name if _completed(KEPT / name) else OUT / name
+        found.append((name, folder))
+    return found
+
+
+def _cost_row(name: str, folder: Path) -> str:
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    record = json.loads((folder / "script_run.json").read_text(encoding="utf-8"))
+    dx = summary["particle_spacing_m"]
+    return (
+        f"| {name} | {dx:g} | {0.06 / dx:.1f} | {summary['particles']['total']:,} | "
+        f"{summary['steps']:,} | {summary['simulated_time_s']:.0f} | "
+        f"{summary['wall_time_s']:,.0f} | {record.get('cpu', 'CPU not recorded')}, "
+        f"{record['commit']} |"
+    )
+
+
+def _way_row(name: str, arrays: dict) -> str:
+    """The share of its energy the incident sea keeps per metre of travel, and the paddle's own
+    output over the target, both measured two ways: from the reflected sea at 1 L (it has
+    travelled 2 (x_wall - x) further than the incident there, and the wall reflects all) and
+    from the incident sea at the two arrays (0.97 m apart), when the run has both."""
+    x_far = ARRAYS["1 L"][0][1]
+    far = np.array(arrays["1 L"]["incident_over_target"])
+    reflected = np.array(arrays["1 L"]["reflected_over_target"])
+    kept = (reflected / far) ** (1.0 / (2.0 * (WALL_X - x_far)))
+    cells = [kept, None, far / kept**x_far, None]
+    if "0.5 L" in arrays:
+        x_near = ARRAYS["0.5 L"][0][1]
+        near = np.array(arrays["0.5 L"]["incident_over_target"])
+        between = (far / near) ** (1.0 / (x_far - x_near))
+        cells[1], cells[3] = between, near / between**x_near
+    empty = " | ".join("" for _ in BANDS)
+    return (
+        f"| {name} | "
+        + " | ".join(empty if values is None else _cells(list(values)) for values in cells)
+        + " |"
+    )
+
+
+def page() -> str:
+    lines = page_header(
+        "Where the irregular flume's sea loses its height (issue 16)",
+        "irregular_resolution.py",
+        PAGE,
+        ROOT,
+        __doc__,
+    )
+    runs = [(name, folder) for name, folder in _runs() if _completed(folder)]
+    missing = [name for name, folder in _runs() if not _completed(folder)]
+    lines += [
+        "| run | dx (m) | Hm0 / dx | particles | steps | simulated (s) | wall time (s) | "
+        "CPU, commit |",
+        "|---|---:|---:|---:|---:|---:|---:|---|",
+    ]
+    lines += [_cost_row(name, folder) for name, folder in runs]
+    lines += [f"| {name} | not run | | | | | | |" for name in missing]
+    analysed = [(name, analyse(folder)) for name, folder in runs]
+    check = _method_check()
+    shares = ", ".join(
+        f"{low:g}-{high:g} fp {share:.1%}"
+        for (low, high), share in zip(BANDS, _target_shares(), strict=True)
+    )
+    lines += [
+        "",
+        f"The target spectrum's energy by band: {shares}.",
+        "",
+        "Each array's incident sea against the paddle's target sea travelled to the array's "
+        "first gauge without loss (each component's front at its group velocity), and its "
+        "reflected sea against the target travelled on to the wall and back, over the "
+        "window (s), energy band by band:",
+        "",
+        f"| run | array | window (s) | incident Hm0 (m) | target Hm0 (m) | Kr | "
+        f"incident / target: {_band_header()} | reflected / target: {_band_header()} |",
+        "|---|---|---|---:|---:|---:|" + "---:|" * (2 * len(BANDS)),
+    ]
+    for name, result in analysed:
+        t0, t1 = result["window_s"]
+        for label, entry in result["arrays"].items():
+            lines.append(
+                f"| {name} | {label} | {t0:.1f}-{t1:.1f} | {entry['incident_hm0_m']:.4f} | "
+                f"{entry['target_hm0_m']:.4f} | {entry['reflection_coefficient']:.2f} | "
+                f"{_cells(entry['incident_over_target'])} | "
+                f"{_cells(entry['reflected_over_target'])} |"
+            )
+    both = (CHECK_AMPLITUDE * CHECK_REFLECTION) ** 2
+    for label, entry in check["arrays"].items():
+        t0, t1 = check["window_s"]
+        lines.append(
+            f"| the analysis on a lossless flume | {label} | {t0:.1f}-{t1:.1f} | "
+            f"{entry['incident_hm0_m'] / CHECK_AMPLITUDE:.4f} | {entry['target_hm0_m']:.4f} | "
+            f"{entry['reflection_coefficient'] / CHECK_REFLECTION:.2f} | "
+            f"{_cells([v / CHECK_AMPLITUDE**2 for v in entry['incident_over_target']])} | "
+            f"{_cells([v / both for v in entry['reflected_over_target']])} |"
+        )
+    lines += [
+        "",
+        "The last rows are the analysis's own error: it is run on the gauge records of a "
+        f"lossless flume (the target sea scaled by {CHECK_AMPLITUDE:g} in amplitude, its "
+        f"reflection from the wall by {CHECK_REFLECTION:g} again, over 0-{DURATION:g} s) and "
+        "its results are divided by those known factors, so that 1 is exact. Read the runs' "
+        "ratios to about that spread.",
+    ]
+    lines += [
+        "",
+        "Where the energy goes, band by band: the share of its energy the incident sea "
+        "keeps per metre of travel, measured from the reflected sea at 1 L (it has come "
+        f"{2 * (WALL_X - ARRAYS['1 L'][0][1]):.2f} m further than the incident there: "
+        "(reflected ratio / incident ratio)^(1 / that)) and from the incident sea at the two "
+        "arrays (0.97 m apart), and the paddle's own output over the target, the 1 L "
+        "array's incident ratio with that loss taken back, for each measure. A loss on the "
+        "way gives the same share per metre both ways and an output of 1; a paddle that "
+        "makes too little, an output under 1.",
+        "",
+        f"| run | kept per metre, from the reflected sea: {_band_header()} | "
+        f"kept per metre, between the arrays: {_band_header()} | "
+        f"paddle output, from the reflected sea: {_band_header()} | "
+        f"paddle output, from the arrays: {_band_header()} |",
+        "|---|" + "---:|" * (4 * len(BANDS)),
+    ]
+    lines += [
+        _way_row(name, result["arrays"]) for name, result in analysed if "1 L" in result["arrays"]
+    ]
+    lines += [
+        "",
+        f"Welch spectra of {SEGMENT_SECONDS:g} s segments, Hann window, half overlap; the "
+        "split's ill-conditioned frequencies are left out of both the incident and the "
+        "target's energy. The 2.2-3 fp band holds under 3 % of the sea's energy and the "
+        "bound second harmonics of the peak's waves (which travel with their primaries, "
+        "not at their own frequency's speed, so that the split takes them for free waves of "
+        "either direction); its reflected sea is also the last to arrive (14-19 s after its "
+        "front leaves the paddle). Read it as the least sure.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    run_then_write(__doc__.split("\n")[0], list(SPACINGS), run, PAGE, page, ROOT)

@@ -1,0 +1,89 @@
+"""scripts/irregular_resolution.py's analysis without a run: on the target sea itself, made
+at the gauges with a known loss and a known reflection, it returns them band by band."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "irregular_resolution.py"
+AMPLITUDE_RATIO, REFLECTION = 0.8, 0.6
+
+
+@pytest.fixture(scope="module")
+def script():
+    spec = importlib.util.spec_from_file_location("irregular_resolution", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules[spec.name]
+
+
+def target_setup(script):
+    from sphflume.api import setup
+
+    return setup(script.CASE, [f"wavemaker.components={script.COMPONENTS}"])
+
+
+def test_lossless_sea_is_the_paddle_sea_delayed_behind_its_fronts(script):
+    sim = target_setup(script)
+    sea = sim.motion.components
+    distance = 2.0
+    # the fastest component's front (shallow-water speed at most) has not arrived
+    assert script.lossless_sea(sim, np.array([0.5]), distance)[0] == 0.0
+    # long after the slowest front has passed, every component is there, delayed by k x
+    from sphflume.wavemaker import wavenumber
+
+    t = np.array([60.0, 61.3])
+    k = np.array([wavenumber(1.0 / f, sim.case.flume.water_depth) for f in sea.frequency])
+    expected = np.cos(np.multiply.outer(t, sea.omega) - k * distance + sea.phase) @ sea.amplitude
+    np.testing.assert_allclose(script.lossless_sea(sim, t, distance), expected, atol=1e-12)
+
+
+def test_analysis_returns_a_known_loss_and_reflection(script, tmp_path):
+    script.synthetic_gauges(tmp_path / "run", AMPLITUDE_RATIO, REFLECTION)
+    result = script.analyse(tmp_path / "run")
+    assert set(result["arrays"]) == {"0.5 L", "1 L"}
+    for entry in result["arrays"].values():
+        # what the split resolves in the runs' 43 s window of 12 s segments: the incident
+        # sea's energy within 10 % band by band and its Hm0 within 1 %; the reflected sea's
+        # within 20 % (its short components' fronts reach the 1 L array only 14-19 s in)
+        np.testing.assert_allclose(entry["incident_over_target"], AMPLITUDE_RATIO**2, rtol=0.10)
+        np.testing.assert_allclose(
+            entry["reflected_over_target"], (AMPLITUDE_RATIO * REFLECTION) ** 2, rtol=0.20
+        )
+        assert entry["incident_hm0_m"] == pytest.approx(
+            AMPLITUDE_RATIO * entry["target_hm0_m"], rel=0.01
+        )
+
+
+def test_page_lists_runs_not_made(script, tmp_path, monkeypatch):
+    monkeypatch.setattr(script, "KEPT", tmp_path / "kept")
+    monkeypatch.setattr(script, "OUT", tmp_path / "out")
+    script.synthetic_gauges(tmp_path / "long", AMPLITUDE_RATIO, REFLECTION)
+    (tmp_path / "long" / "summary.json").write_text(
+        json.dumps(
+            {
+                "status": "completed",
+                "particle_spacing_m": 0.02,
+                "particles": {"total": 5120},
+                "steps": 100,
+                "simulated_time_s": 32.0,
+                "wall_time_s": 10.0,
+            }
+        )
+    )
+    (tmp_path / "long" / "script_run.json").write_text(json.dumps({"commit": "abc1234"}))
+    monkeypatch.setattr(script, "LONG_RUN", tmp_path / "long")
+    text = script.page()
+    assert "| dx0.015 | not run |" in text
+    assert "| 130 s run, dx 0.02 | 0.02 | 3.0 | 5,120 |" in text
+    # the cost row, a row per array and the way's row
+    assert text.count("| 130 s run, dx 0.02 |") == 4
+    assert "| the analysis on a lossless flume |" in text
