@@ -5,8 +5,9 @@ incident Hm0 12 % under the target 1 L from the paddle, and the deficit grows wi
 A paddle that makes too little would give the same deficit at every distance; a sea damped
 on its way, one that grows with the distance, and that shrinks as dx does if it is numerical.
 So the same flume (tests/data/irregular_flume_long.toml: d = 0.4 m, JONSWAP Hm0 = 0.06 m,
-Tp = 1.2 s, gamma 3.3, seed 0, its 271 components, the wall at 4 m) runs 32 s at dx = 0.025,
-0.02 and 0.015 m (Hm0 / dx = 2.4, 3 and 4) with a second three-gauge array 0.5 L from the
+Tp = 1.2 s, gamma 3.3, seed 0, its 271 components, the wall at 4 m) runs 48 s at dx = 0.025,
+0.02 and 0.015 m (Hm0 / dx = 2.4, 3 and 4), and at 0.02 m without the case's Smagorinsky eddy
+viscosity (the water's own, "laminar"), with a second three-gauge array 0.5 L from the
 paddle beside the 1 L one, and each array's incident sea (least squares per frequency,
 Mansard & Funke) is set against the target sea propagated without loss to the array's first
 gauge, over the same window and Welch segments, band by band. The energy the reflected sea
@@ -50,7 +51,14 @@ LONG_RUN = ROOT / "docs" / "validation" / "irregular_flume_runs" / "wall"
 KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
 DURATION = 48.0
 COMPONENTS = 271  # the 130 s case's count (the count follows run.duration): the same sea
-SPACINGS = {"dx0.025": 0.025, "dx0.02": 0.02, "dx0.015": 0.015}
+# name: (dx, further overrides); "laminar" keeps the water's own viscosity and drops the
+# case's Smagorinsky (SPS) eddy viscosity, the loss's other suspect
+RUNS = {
+    "dx0.02": (0.02, ()),
+    "dx0.02_laminar": (0.02, ('viscosity={kind="laminar"}',)),
+    "dx0.025": (0.025, ()),
+    "dx0.015": (0.015, ()),
+}
 # the case's 1 L array (a1-a3) and the same array moved to 0.5 L
 ARRAYS = {
     "0.5 L": (("b1", 0.97), ("b2", 1.164), ("b3", 1.494)),
@@ -64,11 +72,12 @@ SEGMENT_SECONDS = 12.0  # 10 Tp: three half-overlapping segments in the short ru
 def overrides(name: str) -> list[str]:
     gauges = [gauge for array in ARRAYS.values() for gauge in array]
     return [
-        f"numerics.particle_spacing={SPACINGS[name]}",
+        f"numerics.particle_spacing={RUNS[name][0]}",
         f"run.duration={DURATION}",
         f"wavemaker.components={COMPONENTS}",
         "output.snapshot_interval=8.0",
         gauges_override(gauges),
+        *RUNS[name][1],
     ]
 
 
@@ -243,7 +252,7 @@ def _method_check() -> dict:
 def _runs() -> list[tuple[str, Path]]:
     """The runs the page shows, each with the folder its files are in (kept, else runs/)."""
     found = [("130 s run, dx 0.02", LONG_RUN)]
-    for name in SPACINGS:
+    for name in RUNS:
         folder = KEPT / name if _completed(KEPT / name) else OUT / name
         found.append((name, folder))
     return found
@@ -382,4 +391,4 @@ def page() -> str:
 
 
 if __name__ == "__main__":
-    run_then_write(__doc__.split("\n")[0], list(SPACINGS), run, PAGE, page, ROOT)
+    run_then_write(__doc__.split("\n")[0], list(RUNS), run, PAGE, page, ROOT)
