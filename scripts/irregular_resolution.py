@@ -16,7 +16,7 @@ the third measure: if the loss is the way's, Kr^2 = (E_1L / E_0.5L)^(4.12 / 0.97
 (the wall reflects all, the absorbing paddle is not on that way). The 130 s wall run at
 dx 0.02 is analysed alike (its 1 L array only).
 
-    python scripts/irregular_resolution.py [--jobs 2]     # runs into runs/irregular_resolution
+    python scripts/irregular_resolution.py [--jobs 2] [--runs dx0.02,dx0.015]   # into runs/
     python scripts/irregular_resolution.py --collect      # the page from the runs
 
 writes docs/validation/irregular_resolution.md; each completed run's summary, record and
@@ -390,5 +390,13 @@ def page() -> str:
     return "\n".join(lines)
 
 
+def _add_arguments(parser) -> None:
+    parser.add_argument(
+        "--runs", type=lambda text: text.split(","), default=list(RUNS), help="NAME,..."
+    )
+
+
 if __name__ == "__main__":
-    run_then_write(__doc__.split("\n")[0], list(RUNS), run, PAGE, page, ROOT)
+    run_then_write(
+        __doc__.split("\n")[0], lambda args: args.runs, run, PAGE, page, ROOT, _add_arguments
+    )
