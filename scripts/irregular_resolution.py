@@ -58,6 +58,9 @@ RUNS = {
     "dx0.02_laminar": (0.02, ('viscosity={kind="laminar"}',)),
     "dx0.025": (0.025, ()),
     "dx0.015": (0.015, ()),
+    # the dx 0.02 run at 85bd763 or later, where the sea absorber's target at its gauge has
+    # each component at its own delay (the others are from before it)
+    "dx0.02_absorber_fix": (0.02, ()),
 }
 # the case's 1 L array (a1-a3) and the same array moved to 0.5 L
 ARRAYS = {
