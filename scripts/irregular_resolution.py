@@ -2,19 +2,18 @@
 
 The wall run of scripts/irregular_flume.py (docs/validation/irregular_flume.md) has an
 incident Hm0 12 % under the target 1 L from the paddle, and the deficit grows with frequency.
-A paddle that makes too little would give the same deficit at every distance; a sea damped
-on its way, one that grows with the distance, and that shrinks as dx does if it is numerical.
-So the same flume (tests/data/irregular_flume_long.toml: d = 0.4 m, JONSWAP Hm0 = 0.06 m,
-Tp = 1.2 s, gamma 3.3, seed 0, its 271 components, the wall at 4 m) runs 48 s at dx = 0.025,
-0.02 and 0.015 m (Hm0 / dx = 2.4, 3 and 4), and at 0.02 m without the case's Smagorinsky eddy
-viscosity (the water's own, "laminar"), with a second three-gauge array 0.5 L from the
-paddle beside the 1 L one, and each array's incident sea (least squares per frequency,
-Mansard & Funke) is set against the target sea propagated without loss to the array's first
-gauge, over the same window and Welch segments, band by band. The energy the reflected sea
-has lost on its way to the wall and back (4.1 m more than the 1 L array's incident sea) is
-the third measure: if the loss is the way's, Kr^2 = (E_1L / E_0.5L)^(4.12 / 0.97) band by band
-(the wall reflects all, the absorbing paddle is not on that way). The 130 s wall run at
-dx 0.02 is analysed alike (its 1 L array only).
+A paddle that makes too little gives the same deficit at every distance; a sea damped on its
+way, one that grows with the distance (and shrinks with dx if it is numerical). So the same
+flume (tests/data/irregular_flume_long.toml: d = 0.4 m, JONSWAP Hm0 = 0.06 m, Tp = 1.2 s,
+gamma 3.3, seed 0, its 271 components, the wall at 4 m) runs 48 s with a second three-gauge
+array 0.5 L from the paddle beside the 1 L one: at dx = 0.02 and 0.015 m (Hm0 / dx = 3 and
+4), at 0.02 m with the water's own viscosity instead of the case's Smagorinsky eddy viscosity
+("laminar"), and at 0.02 m after the sea absorber's fix (85bd763). Each array's incident sea
+(least squares per frequency, Mansard & Funke) is set against the paddle's target sea
+travelled to the array without loss, over the same window and Welch segments, band by band;
+so is its reflected sea, against the target travelled on to the wall and back (the wall
+reflects all, and the absorbing paddle is not on that way). The 130 s wall run at dx 0.02 is
+analysed alike (its 1 L array only).
 
     python scripts/irregular_resolution.py [--jobs 2] [--runs dx0.02,dx0.015]   # into runs/
     python scripts/irregular_resolution.py --collect      # the page from the runs
@@ -56,7 +55,6 @@ COMPONENTS = 271  # the 130 s case's count (the count follows run.duration): the
 RUNS = {
     "dx0.02": (0.02, ()),
     "dx0.02_laminar": (0.02, ('viscosity={kind="laminar"}',)),
-    "dx0.025": (0.025, ()),
     "dx0.015": (0.015, ()),
     # the dx 0.02 run at 85bd763 or later, where the sea absorber's target at its gauge has
     # each component at its own delay (the others are from before it)
