@@ -276,13 +276,10 @@ class SpectrumPistonMotion:
 
     def __post_init__(self) -> None:
         omega = self.components.omega
-        transfer = np.array(
-            [
-                piston_height_to_stroke(wavenumber(2 * math.pi / w, self.depth, self.g), self.depth)
-                for w in omega
-            ]
-        )
+        k = np.array([wavenumber(2 * math.pi / w, self.depth, self.g) for w in omega])
+        transfer = np.array([piston_height_to_stroke(kj, self.depth) for kj in k])
         object.__setattr__(self, "_stroke_amplitude", self.components.amplitude / transfer)
+        object.__setattr__(self, "_wavenumber", k)
 
     def _sums(self, t: float) -> tuple[float, float, float]:
         """sum (a/m) sin, sum (a/m) omega cos and sum a cos at ``t``, without the ramp; the
@@ -335,3 +332,16 @@ class SpectrumPistonMotion:
         """The target sea at the paddle (each component's own transfer: ``gain`` is not used)."""
         r, _ = _scalar_ramp(t, self.ramp_time)
         return r * self._sums(t)[2]
+
+    def elevation_ahead(self, t: float, distance: float) -> float:
+        """The target sea ``distance`` [m] in front of the paddle: each component ``k_i
+        distance`` behind its phase at the face (linear theory, every component at its own
+        speed), the ramp that of the peak period's wave ``distance / c_p`` earlier. An
+        absorber's gauge compares its reading with this: against one delay for all (the
+        peak's celerity) it read the short components, which travel slower, as waves to
+        absorb, and its correction drove them harder than their target."""
+        c = self.components
+        k_peak = wavenumber(self.period, self.depth, self.g)
+        r, _ = _scalar_ramp(t - distance * k_peak * self.period / (2 * math.pi), self.ramp_time)
+        angles = c.omega * t + c.phase - self._wavenumber * distance
+        return r * float(np.cos(angles) @ c.amplitude)

@@ -802,10 +802,11 @@ class AbsorbingPiston:
 
     The gauge stands ``gauge_offset`` (2h + dx) in front of the moving face, where its kernel
     sees fluid only; the target there is the target velocity's wave ``s/c`` after it left the
-    face. An incoming wave reaches the gauge a phase ``k s`` before the face, which would leave
-    a reflection of ``tan(k s / 2)`` (linear theory; 0.16 in the absorption test): with
-    ``lag_time`` the excess passes a first-order low pass that delays it by that phase at the
-    wave's frequency, its gain restored there (:meth:`_lagged`). The reading is the state at
+    face (a sea's, each of its components at its own speed). An incoming wave reaches the
+    gauge a phase ``k s`` before the face, which would leave a reflection of ``tan(k s / 2)``
+    (linear theory; 0.16 in the absorption test): with ``lag_time`` the excess passes a
+    first-order low pass that delays it by that phase at the wave's frequency, its gain
+    restored there (:meth:`_lagged`). The reading is the state at
     the start of each step (one time step of lag). The excess :math:`\eta_m - \eta_t` is
     taken less its slow part, followed in level and trend by a critically damped tracker of
     rate :math:`a = 1/(2.5T)` (its complement passes :math:`s^2/(s+a)^2`): neither a gauge's
@@ -874,9 +875,15 @@ class AbsorbingPiston:
     def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
         return self.target.velocity(t, z) + self.offset_rate
 
+    def __post_init__(self) -> None:
+        # a sea's components reach the gauge each at its own speed (SpectrumPistonMotion)
+        self._per_component = hasattr(self.target, "elevation_ahead")
+
     def target_elevation(self, t: float) -> float:
         """The target wave at the gauge: the elevation the target velocity makes, ``s/c``
-        after it left the face."""
+        after it left the face; a sea's, each component ``k_i s`` behind its phase there."""
+        if self._per_component:
+            return self.target.elevation_ahead(t, self.gauge_offset)
         return self.target.elevation(t - self.delay, self.gain)
 
     def before_step(self, particles, t: float, dt: float) -> None:

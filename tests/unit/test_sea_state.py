@@ -113,6 +113,46 @@ def test_velocity_is_the_derivative_of_the_displacement() -> None:
     assert paddle.displacement(0.0, 0.0) == 0.0 and paddle.velocity(0.0, 0.0) == 0.0
 
 
+def test_the_sea_ahead_of_the_paddle_has_each_component_k_x_behind() -> None:
+    c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 5)
+    paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=3 * TP, period=TP)
+    k = np.array([wavenumber(1.0 / f, DEPTH) for f in c.frequency])
+    for t in (0.9, 4.0, 17.1):
+        assert paddle.elevation_ahead(t, 0.0) == pytest.approx(paddle.elevation(t, 1.0))
+    for t in (8.0, 17.1):  # after the ramp: the linear sea, component by component
+        expected = np.cos(c.omega * t + c.phase - k * 0.3) @ c.amplitude
+        assert paddle.elevation_ahead(t, 0.3) == pytest.approx(expected, rel=1e-12)
+
+
+def _sea_absorber(reading):
+    from sphflume.wavemaker import AbsorbingPiston
+
+    c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 6)
+    paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=TP, period=TP)
+    k_peak = wavenumber(TP, DEPTH)
+    celerity = 2 * math.pi / TP / k_peak
+    gain = 2 * math.pi / TP / piston_height_to_stroke(k_peak, DEPTH)
+    return AbsorbingPiston(paddle, gain, celerity, 0.1, 0.0, reading, 1e9)
+
+
+def test_an_absorber_that_reads_its_own_sea_at_the_gauge_does_not_correct() -> None:
+    """The sea's short components travel slower than the peak's: read against the peak's
+    delay, the absorber took their lag for a wave to absorb (each component's own is used)."""
+    c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 6)
+    k = np.array([wavenumber(1.0 / f, DEPTH) for f in c.frequency])
+    box = {}
+    absorber = _sea_absorber(lambda particles, x0: box["eta"])
+    dt = 0.002
+    for step in range(2000):  # from after the ramp, the linear sea at the gauge
+        t = 2 * TP + step * dt
+        box["eta"] = np.cos(c.omega * t + c.phase - k * 0.1) @ c.amplitude
+        absorber.before_step(None, t, dt)
+        assert abs(absorber.offset_rate) < 1e-12
+    # the one delay of the peak's celerity is another target
+    one_delay = absorber.target.elevation(5.0 - absorber.delay, 0.0)
+    assert abs(one_delay - absorber.target_elevation(5.0)) > 1e-3 * HM0
+
+
 def test_excursion_bounds_the_motion_and_is_a_few_standard_deviations() -> None:
     c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 4)
     paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=0.0, period=TP)
