@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import keep_files, page_header, run_recorded, run_then_write  # noqa: E402
+from validation_runs import page_header, run_and_keep, run_then_write  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 OUT = ROOT / "runs" / "irregular_flume"
@@ -43,22 +43,7 @@ def overrides(name: str) -> list[str]:
 
 
 def run(name: str, threads: int) -> str:
-    out = OUT / name
-    if _completed(KEPT / name):
-        return f"{name}: done earlier (kept in {KEPT.relative_to(ROOT)})"
-    command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
-    command += ["--threads", str(threads), "--overwrite"]
-    for value in overrides(name):
-        command += ["--set", value]
-    code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
-    if _completed(out):
-        keep_files(out, KEPT / name, KEPT_FILES)
-    return f"{name}: exit {code}"
-
-
-def _completed(folder: Path) -> bool:
-    path = folder / "summary.json"
-    return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
+    return run_and_keep(CASE, name, overrides(name), threads, (OUT, KEPT), KEPT_FILES, ROOT)
 
 
 def measured(folder: Path) -> dict:

@@ -35,10 +35,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
 from validation_runs import (  # noqa: E402
+    completed,
     gauges_override,
-    keep_files,
     page_header,
-    run_recorded,
+    run_and_keep,
     run_then_write,
 )
 
@@ -83,22 +83,7 @@ def overrides(name: str) -> list[str]:
 
 
 def run(name: str, threads: int) -> str:
-    out = OUT / name
-    if _completed(KEPT / name):
-        return f"{name}: done earlier (kept in {KEPT.relative_to(ROOT)})"
-    command = [sys.executable, "-m", "sphflume", "run", str(CASE), "--out", str(out)]
-    command += ["--threads", str(threads), "--overwrite"]
-    for value in overrides(name):
-        command += ["--set", value]
-    code = run_recorded(command, out, OUT / f"{name}.log", ROOT)
-    if _completed(out):
-        keep_files(out, KEPT / name, KEPT_FILES)
-    return f"{name}: exit {code}"
-
-
-def _completed(folder: Path) -> bool:
-    path = folder / "summary.json"
-    return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
+    return run_and_keep(CASE, name, overrides(name), threads, (OUT, KEPT), KEPT_FILES, ROOT)
 
 
 def _read_gauges(folder: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -254,7 +239,7 @@ def _runs() -> list[tuple[str, Path]]:
     """The runs the page shows, each with the folder its files are in (kept, else runs/)."""
     found = [("130 s run, dx 0.02", LONG_RUN)]
     for name in RUNS:
-        folder = KEPT / name if _completed(KEPT / name) else OUT / name
+        folder = KEPT / name if completed(KEPT / name) else OUT / name
         found.append((name, folder))
     return found
 
@@ -302,8 +287,8 @@ def page() -> str:
         ROOT,
         __doc__,
     )
-    runs = [(name, folder) for name, folder in _runs() if _completed(folder)]
-    missing = [name for name, folder in _runs() if not _completed(folder)]
+    runs = [(name, folder) for name, folder in _runs() if completed(folder)]
+    missing = [name for name, folder in _runs() if not completed(folder)]
     lines += [
         "| run | dx (m) | Hm0 / dx | particles | steps | simulated (s) | wall time (s) | "
         "CPU, commit |",

@@ -101,6 +101,42 @@ def run_recorded(
         return subprocess.call(command, cwd=root, stdout=stream, stderr=stream)
 
 
+def completed(folder: Path) -> bool:
+    """Whether ``folder`` holds a run that reached its duration."""
+    import json
+
+    path = folder / "summary.json"
+    return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
+
+
+def run_and_keep(
+    case: Path,
+    name: str,
+    overrides: Iterable[str],
+    threads: int,
+    folders: tuple[Path, Path],
+    kept_files: Iterable[str],
+    root: Path,
+) -> str:
+    """Run ``case`` with ``overrides`` as ``name`` into ``folders[0] / name`` (recorded, see
+    :func:`run_recorded`) and keep ``kept_files`` of it in ``folders[1] / name`` once it is
+    complete; a run kept already is not run again. Returns a line for the console."""
+    import sys
+
+    out_root, kept_root = folders
+    out = out_root / name
+    if completed(kept_root / name):
+        return f"{name}: done earlier (kept in {kept_root.relative_to(root)})"
+    command = [sys.executable, "-m", "sphflume", "run", str(case), "--out", str(out)]
+    command += ["--threads", str(threads), "--overwrite"]
+    for value in overrides:
+        command += ["--set", value]
+    code = run_recorded(command, out, out_root / f"{name}.log", root)
+    if completed(out):
+        keep_files(out, kept_root / name, kept_files)
+    return f"{name}: exit {code}"
+
+
 def keep_files(out: Path, target: Path, names: Iterable[str]) -> None:
     """Copy the files ``names`` of a finished run folder ``out`` that exist into ``target``
     (in git: run folders do not outlive a session), each atomically."""
