@@ -67,7 +67,7 @@ ARRAYS = {
 }
 WALL_X = 4.0
 BANDS = ((0.5, 0.8), (0.8, 1.2), (1.2, 1.6), (1.6, 2.2), (2.2, 3.0))  # in multiples of fp
-SEGMENT_SECONDS = 12.0  # 10 Tp: three half-overlapping segments in the short runs' window
+SEGMENT_SECONDS = 12.0  # 10 Tp: six half-overlapping segments in the runs' 43 s window
 
 
 def overrides(name: str) -> list[str]:
@@ -128,8 +128,8 @@ def synthetic_gauges(folder: Path, amplitude: float, reflection: float) -> None:
     columns = {"t": t}
     for gauges in ARRAYS.values():
         for name, x in gauges:
-            incident = lossless_sea(sim, t, x)
-            reflected = lossless_sea(sim, t, x + 2.0 * (WALL_X - x))
+            incident = lossless_sea(sim, t, x - sim.profile.x_start)
+            reflected = lossless_sea(sim, t, x - sim.profile.x_start + 2.0 * (WALL_X - x))
             columns[name] = amplitude * (incident + reflection * reflected)
     folder.mkdir(parents=True, exist_ok=True)
     np.savetxt(
