@@ -280,6 +280,8 @@ class SpectrumPistonMotion:
         transfer = np.array([piston_height_to_stroke(kj, self.depth) for kj in k])
         object.__setattr__(self, "_stroke_amplitude", self.components.amplitude / transfer)
         object.__setattr__(self, "_wavenumber", k)
+        peak_celerity = 2 * math.pi / self.period / wavenumber(self.period, self.depth, self.g)
+        object.__setattr__(self, "_peak_celerity", peak_celerity)
 
     def _sums(self, t: float) -> tuple[float, float, float]:
         """sum (a/m) sin, sum (a/m) omega cos and sum a cos at ``t``, without the ramp; the
@@ -341,7 +343,6 @@ class SpectrumPistonMotion:
         peak's celerity) it read the short components, which travel slower, as waves to
         absorb, and its correction drove them harder than their target."""
         c = self.components
-        k_peak = wavenumber(self.period, self.depth, self.g)
-        r, _ = _scalar_ramp(t - distance * k_peak * self.period / (2 * math.pi), self.ramp_time)
+        r, _ = _scalar_ramp(t - distance / self._peak_celerity, self.ramp_time)
         angles = c.omega * t + c.phase - self._wavenumber * distance
         return r * float(np.cos(angles) @ c.amplitude)
