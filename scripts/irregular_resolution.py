@@ -24,6 +24,7 @@ gauge series are kept in docs/validation/irregular_resolution_runs (in git).
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import sys
@@ -102,16 +103,33 @@ def band_energies(frequency: np.ndarray, density: np.ndarray, fp: float) -> np.n
     )
 
 
+@functools.cache
+def target_setup():
+    """The case with the 130 s run's components: the sea every run of the page makes."""
+    from sphflume.api import setup
+
+    return setup(CASE, [f"wavemaker.components={COMPONENTS}"])
+
+
+@functools.cache
+def _speeds() -> tuple[np.ndarray, np.ndarray]:
+    """Each component's wavenumber and group velocity at the flume's depth."""
+    from sphflume.wavemaker import group_velocity, wavenumber
+
+    sim = target_setup()
+    periods, depth = 1.0 / sim.motion.components.frequency, sim.case.flume.water_depth
+    k = np.array([wavenumber(period, depth) for period in periods])
+    return k, np.array([group_velocity(period, depth) for period in periods])
+
+
 def lossless_sea(sim, t: np.ndarray, distance: float) -> np.ndarray:
     """The paddle's target sea after ``distance`` metres of travel without loss: each
     component delayed by its phase and its front (the paddle's ramp) by its group velocity."""
-    from sphflume.wavemaker import ramp, wavenumber
+    from sphflume.wavemaker import ramp
 
-    sea, depth = sim.motion.components, sim.case.flume.water_depth
-    k = np.array([wavenumber(1.0 / f, depth) for f in sea.frequency])
-    kd = k * depth
-    group_velocity = 0.5 * (1.0 + 2.0 * kd / np.sinh(2.0 * kd)) * sea.omega / k
-    delay = distance / group_velocity
+    sea = sim.motion.components
+    k, speed = _speeds()
+    delay = distance / speed
     front = ramp(np.subtract.outer(t, delay), sim.motion.ramp_time)
     angles = np.multiply.outer(t, sea.omega) - k * distance + sea.phase
     return (front * np.cos(angles)) @ sea.amplitude
@@ -121,9 +139,7 @@ def synthetic_gauges(folder: Path, amplitude: float, reflection: float) -> None:
     """A gauges.csv in ``folder`` that a lossless flume would record: the target sea scaled by
     ``amplitude`` and its reflection from the wall scaled by ``reflection`` again, at every
     gauge of both arrays, over DURATION (the analysis's own check)."""
-    from sphflume.api import setup
-
-    sim = setup(CASE, [f"wavemaker.components={COMPONENTS}"])
+    sim = target_setup()
     t = np.arange(0.0, DURATION + 1e-9, 0.02)
     columns = {"t": t}
     for gauges in ARRAYS.values():
@@ -145,12 +161,11 @@ def analyse(folder: Path, window: tuple[float, float] | None = None) -> dict:
     """Each array's incident energy by band over that of the lossless target at its first
     gauge, and its reflected energy over that of the lossless target reflected by the wall,
     over ``window`` (default: from the default start of the 1 L array to the record's end)."""
-    from sphflume.api import setup
     from sphflume.diagnostics.spectral import welch_spectrum
     from sphflume.diagnostics.spectral_split import split_spectra
     from sphflume.diagnostics.wave_analysis import default_start
 
-    sim = setup(CASE, [f"wavemaker.components={COMPONENTS}"])
+    sim = target_setup()
     depth = sim.case.flume.water_depth
     fp = 1.0 / sim.case.wavemaker.peak_period
     t, records = _read_gauges(folder)
@@ -185,6 +200,7 @@ def analyse(folder: Path, window: tuple[float, float] | None = None) -> dict:
             "incident_hm0_m": split.incident_statistics.hm0,
             "target_hm0_m": 4.0 * math.sqrt(float(np.sum(energy["target", "incident"]))),
             "reflection_coefficient": split.reflection_coefficient,
+            "target_energy_m2": list(energy["target", "incident"]),
             "incident_over_target": list(
                 energy["measured", "incident"] / energy["target", "incident"]
             ),
@@ -217,9 +233,10 @@ def _target_shares() -> list[float]:
     """Each band's share of the target JONSWAP spectrum's energy over 0.5-3 fp."""
     from sphflume.sea_state import jonswap
 
-    fp = 1.0 / 1.2
+    sea = target_setup().case.wavemaker
+    fp = 1.0 / sea.peak_period
     f = np.linspace(0.5 * fp, 3.0 * fp, 100_001)
-    density = jonswap(f, 0.06, 1.2, 3.3)
+    density = jonswap(f, sea.significant_wave_height, sea.peak_period, sea.gamma)
     total = np.trapezoid(density, f)
     return [
         float(np.trapezoid(np.where((f > low * fp) & (f <= high * fp), density, 0.0), f) / total)
@@ -253,6 +270,16 @@ def _cost_row(name: str, folder: Path) -> str:
         f"{summary['steps']:,} | {summary['simulated_time_s']:.0f} | "
         f"{summary['wall_time_s']:,.0f} | {record.get('cpu', 'CPU not recorded')}, "
         f"{record['commit']} |"
+    )
+
+
+def _missing_row(name: str, label: str, entry: dict) -> str:
+    target = np.array(entry["target_energy_m2"])
+    missing = target * (1.0 - np.array(entry["incident_over_target"]))
+    return (
+        f"| {name} | {label} | {np.sum(missing) / np.sum(target):.1%} | "
+        + " | ".join(f"{share:.0%}" for share in missing / np.sum(missing))
+        + " |"
     )
 
 
@@ -341,6 +368,18 @@ def page() -> str:
         f"reflection from the wall by {CHECK_REFLECTION:g} again, over 0-{DURATION:g} s) and "
         "its results are divided by those known factors, so that 1 is exact. Read the runs' "
         "ratios to about that spread.",
+        "",
+        "Each band's share of the energy the incident sea lacks against its target (the "
+        "target's energy in the band times one less the ratio above, over their sum; a band "
+        "with more than its target counts negative):",
+        "",
+        f"| run | array | energy lacking, of the target's | {_band_header()} |",
+        "|---|---|---:|" + "---:|" * len(BANDS),
+    ]
+    lines += [
+        _missing_row(name, label, entry)
+        for name, result in analysed
+        for label, entry in result["arrays"].items()
     ]
     lines += [
         "",

@@ -41,6 +41,7 @@ __all__ = [
     "bound_second_harmonic",
     "flexible_displacement_amplitude",
     "flexible_displacement_profile",
+    "group_velocity",
     "make_motion",
     "piston_height_to_stroke",
     "ramp",
@@ -156,6 +157,14 @@ def wavelength(period: float, depth: float, g: float = G) -> float:
         Wavelength ``L`` [m].
     """
     return 2.0 * math.pi / wavenumber(period, depth, g)
+
+
+def group_velocity(period: float, depth: float, g: float = G) -> float:
+    r"""Group velocity :math:`c_g = \tfrac12 (1 + 2kd / \sinh 2kd)\, \omega / k` of a linear
+    wave [m/s], ``k`` from :func:`wavenumber`: the speed a wave's front and energy travel."""
+    k = wavenumber(period, depth, g)
+    kd = k * depth
+    return 0.5 * (1.0 + 2.0 * kd / math.sinh(2.0 * kd)) * (2.0 * math.pi / period) / k
 
 
 def piston_height_to_stroke(k: float, depth: float) -> float:

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sphflume.case.limits import STOKES_URSELL_LIMIT
-from sphflume.wavemaker import G, wavenumber
+from sphflume.wavemaker import G, group_velocity, wavenumber
 
 PHASE_SAMPLES = 200  # points of the trapezoidal integral of k between x_ref and each gauge
 MIN_SAMPLES = 8  # a window's samples per gauge and harmonic, at least (four unknowns each)
@@ -88,18 +88,13 @@ class ArrayGeometry:
         period: float,
         g: float = G,
     ) -> ArrayGeometry:
-        def group_velocity(depth: float) -> float:
-            k = wavenumber(period, depth, g)
-            kd = k * depth
-            return 0.5 * (1.0 + 2.0 * kd / math.sinh(2.0 * kd)) * (2.0 * math.pi / period) / k
-
         phase, shoaling = [], []
-        reference_cg = group_velocity(depth_at(x_ref))
+        reference_cg = group_velocity(period, depth_at(x_ref), g)
         for xj in x:
             path = np.linspace(x_ref, xj, PHASE_SAMPLES)
             k = np.array([wavenumber(period, depth_at(float(s)), g) for s in path])
             phase.append(float(np.sum(0.5 * (k[1:] + k[:-1]) * np.diff(path))))
-            shoaling.append(math.sqrt(reference_cg / group_velocity(depth_at(xj))))
+            shoaling.append(math.sqrt(reference_cg / group_velocity(period, depth_at(xj), g)))
         return cls(np.array(phase), np.array(shoaling))
 
 

@@ -9,7 +9,6 @@ spectra at the first gauge (:mod:`sphflume.diagnostics.spectral_split`).
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,7 @@ from sphflume.diagnostics.spectral import DEFAULT_SEGMENTS, spectral_statistics,
 from sphflume.diagnostics.spectral_split import spacing_warnings, split_spectra
 from sphflume.diagnostics.waves import sea_statistics, up_crossings
 from sphflume.output.series import CsvSeries
-from sphflume.wavemaker import wavenumber
+from sphflume.wavemaker import group_velocity
 
 # the band of the statistics, in multiples of the target's peak frequency, where the case
 # does not set one (a sea's frequency_range): below it the flume's seiches and set-down, above
@@ -90,10 +89,8 @@ def default_start(setup: Setup, x: list[float]) -> float:
     waves = wave_numbers(setup.case, setup.profile)
     if waves is None:
         return 0.0
-    k = wavenumber(waves.period, waves.depth, setup.case.fluid.gravity)
-    kd = k * waves.depth
-    group_velocity = 0.5 * (1.0 + 2.0 * kd / math.sinh(2.0 * kd)) * waves.wavelength / waves.period
-    travel = (max(x) - setup.profile.x_start) / group_velocity
+    speed = group_velocity(waves.period, waves.depth, setup.case.fluid.gravity)
+    travel = (max(x) - setup.profile.x_start) / speed
     return setup.case.wavemaker.ramp_periods * waves.period + max(travel, 0.0)
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 import sys
 from pathlib import Path
 
@@ -25,14 +26,8 @@ def script():
     del sys.modules[spec.name]
 
 
-def target_setup(script):
-    from sphflume.api import setup
-
-    return setup(script.CASE, [f"wavemaker.components={script.COMPONENTS}"])
-
-
 def test_lossless_sea_is_the_paddle_sea_delayed_behind_its_fronts(script):
-    sim = target_setup(script)
+    sim = script.target_setup()
     sea = sim.motion.components
     distance = 2.0
     # the fastest component's front (shallow-water speed at most) has not arrived
@@ -84,6 +79,9 @@ def test_page_lists_runs_not_made(script, tmp_path, monkeypatch):
     text = script.page()
     assert "| dx0.015 | not run |" in text
     assert "| 130 s run, dx 0.02 | 0.02 | 3.0 | 5,120 |" in text
-    # the cost row, a row per array and the way's row
-    assert text.count("| 130 s run, dx 0.02 |") == 4
+    # the cost row, a row per array, a row per array of the missing energy's shares, the way's
+    assert text.count("| 130 s run, dx 0.02 |") == 6
+    # 1 - 0.8^2 of the energy lacking, to the split's own error in this window
+    (lacking,) = re.findall(r"\| 130 s run, dx 0\.02 \| 1 L \| ([0-9.]+)% \|", text)
+    assert float(lacking) / 100 == pytest.approx(1 - AMPLITUDE_RATIO**2, abs=0.03)
     assert "| the analysis on a lossless flume |" in text

@@ -73,6 +73,15 @@ def test_shallow_water_limit() -> None:
     assert wavenumber(period, depth) == pytest.approx(k_shallow, rel=1e-5)
 
 
+def test_group_velocity_has_its_deep_and_shallow_limits() -> None:
+    from sphflume.wavemaker import group_velocity
+
+    period = 1.0  # deep: half the phase speed g T / (2 pi)
+    assert group_velocity(period, 50.0) == pytest.approx(G * period / (4 * math.pi), rel=1e-9)
+    depth = 0.05  # shallow: the phase speed sqrt(g d)
+    assert group_velocity(100.0, depth) == pytest.approx(math.sqrt(G * depth), rel=1e-4)
+
+
 def test_wavelength_is_two_pi_over_k() -> None:
     assert wavelength(3.0, 2.0) == pytest.approx(2.0 * math.pi / wavenumber(3.0, 2.0), rel=1e-15)
 

@@ -16,7 +16,7 @@ bound leaves room for the split's own error at the array's ends of the band.
 Not met yet: the wall run of 2026-12-17 (docs/validation/irregular_flume.md, 4,526 s on one
 thread) has the incident Hm0 12 % low (0.0527 m) and Kr 0.90, so this test fails on it; the
 beach run is still to be made. Where the height goes (docs/validation/irregular_resolution.md):
-a third of the missing energy is the peak band's, two thirds the short components' numerical
+30 % of the missing energy at 1 L is the peak band's, 70 % the short components' numerical
 loss on the way, which shrinks with dx (at 0.015 m the 48 s runs' deficit at 1 L was 7.7 %
 against 10.5 % at 0.02 m); the bounds stay the issue's.
 """
