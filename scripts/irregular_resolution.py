@@ -69,6 +69,8 @@ ARRAYS = {
 WALL_X = 4.0
 BANDS = ((0.5, 0.8), (0.8, 1.2), (1.2, 1.6), (1.6, 2.2), (2.2, 3.0))  # in multiples of fp
 SEGMENT_SECONDS = 12.0  # 10 Tp: six half-overlapping segments in the runs' 43 s window
+# the 130 s run analysed again with other segments (s), and with its summary's own
+SEGMENT_CHOICES = (8.0, 12.0, 16.0, 20.0, 40.0, 60.0)
 
 
 def overrides(name: str) -> list[str]:
@@ -157,10 +159,15 @@ def synthetic_gauges(folder: Path, amplitude: float, reflection: float) -> None:
     )
 
 
-def analyse(folder: Path, window: tuple[float, float] | None = None) -> dict:
+def analyse(
+    folder: Path,
+    window: tuple[float, float] | None = None,
+    segment_seconds: float = SEGMENT_SECONDS,
+) -> dict:
     """Each array's incident energy by band over that of the lossless target at its first
     gauge, and its reflected energy over that of the lossless target reflected by the wall,
-    over ``window`` (default: from the default start of the 1 L array to the record's end)."""
+    over ``window`` (default: from the default start of the 1 L array to the record's end),
+    from Welch segments ``segment_seconds`` long."""
     from sphflume.diagnostics.spectral import welch_spectrum
     from sphflume.diagnostics.spectral_split import split_spectra
     from sphflume.diagnostics.wave_analysis import default_start
@@ -177,14 +184,14 @@ def analyse(folder: Path, window: tuple[float, float] | None = None) -> dict:
             continue
         x = [position for _, position in gauges]
         eta = np.array([records[name][inside] for name, _ in gauges])
-        split = split_spectra(t[inside], eta, x, depth, SEGMENT_SECONDS, (0.5 * fp, 3.0 * fp))
+        split = split_spectra(t[inside], eta, x, depth, segment_seconds, (0.5 * fp, 3.0 * fp))
         travel = x[0] - sim.profile.x_start
         lossless = {
             "incident": lossless_sea(sim, t[inside], travel),
             "reflected": lossless_sea(sim, t[inside], travel + 2.0 * (WALL_X - x[0])),
         }
         target = {
-            part: welch_spectrum(t[inside], series, SEGMENT_SECONDS)
+            part: welch_spectrum(t[inside], series, segment_seconds)
             for part, series in lossless.items()
         }
         measured = {"incident": split.incident, "reflected": split.reflected}
@@ -281,6 +288,21 @@ def _missing_row(name: str, label: str, entry: dict) -> str:
         + " | ".join(f"{share:.0%}" for share in missing / np.sum(missing))
         + " |"
     )
+
+
+def by_segment(folder: Path) -> list[tuple[float, bool, dict]]:
+    """The 1 L array's analysis of the run in ``folder`` for each Welch segment length of
+    SEGMENT_CHOICES that fits its summary's window and for the summary's own: (seconds,
+    whether the summary's, the result)."""
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    (entry,) = summary["wave_analysis"]
+    own = entry["spectrum"]["segment_s"]
+    window = entry["window"]["t_end_s"] - entry["window"]["t_start_s"]
+    return [
+        (seconds, seconds == own, analyse(folder, segment_seconds=seconds)["arrays"]["1 L"])
+        for seconds in sorted((*SEGMENT_CHOICES, own))
+        if seconds <= window
+    ]
 
 
 def _way_row(name: str, arrays: dict) -> str:
@@ -412,7 +434,44 @@ def page() -> str:
         "front leaves the paddle). Read it as the least sure.",
         "",
     ]
+    if completed(LONG_RUN):
+        lines += _segment_section()
     return "\n".join(lines)
+
+
+def _segment_label(seconds: float, own: bool) -> str:
+    return f"{seconds:.2f} (the summary's)" if own else f"{seconds:g}"
+
+
+def _segment_section() -> list[str]:
+    results = by_segment(LONG_RUN)
+    ratios = [entry["incident_hm0_m"] / entry["target_hm0_m"] for _, _, entry in results]
+    rows = [
+        f"| {_segment_label(seconds, own)} | "
+        f"{entry['incident_hm0_m']:.4f} | {entry['target_hm0_m']:.4f} | {ratio:.3f} | "
+        f"{entry['reflection_coefficient']:.2f} |"
+        for (seconds, own, entry), ratio in zip(results, ratios, strict=True)
+    ]
+    return [
+        "## The Welch segment's length",
+        "",
+        "The 130 s run's incident Hm0 at 1 L moves with the Welch segment's length by a "
+        "few per cent (the summary's own segments against the 12 s of the table above). "
+        "Is that the split's bias, or the sea's? The lossless target at the same gauge, "
+        "analysed with the same segments and frequencies (0.5-3 fp, the split's usable "
+        "ones), moves with it: a finite window of a random sea has its own Hm0, and which "
+        "seconds the segments cover (the end left over is not used) changes it. Their "
+        "ratio hardly moves:",
+        "",
+        "| segment (s) | incident Hm0 (m) | lossless target Hm0 (m) | incident / target | Kr |",
+        "|---|---:|---:|---:|---:|",
+        *rows,
+        "",
+        f"So the run's deficit at 1 L is its own, {1 - max(ratios):.1%} to "
+        f"{1 - min(ratios):.1%} of the target's height whatever the segments; a figure "
+        "against the nominal Hm0 adds the window's own sampling of the sea.",
+        "",
+    ]
 
 
 def _add_arguments(parser) -> None:

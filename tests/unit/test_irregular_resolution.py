@@ -71,6 +71,9 @@ def test_page_lists_runs_not_made(script, tmp_path, monkeypatch):
                 "steps": 100,
                 "simulated_time_s": 32.0,
                 "wall_time_s": 10.0,
+                "wave_analysis": [
+                    {"window": {"t_start_s": 4.6, "t_end_s": 48.0}, "spectrum": {"segment_s": 14.0}}
+                ],
             }
         )
     )
@@ -78,6 +81,14 @@ def test_page_lists_runs_not_made(script, tmp_path, monkeypatch):
     monkeypatch.setattr(script, "LONG_RUN", tmp_path / "long")
     text = script.page()
     assert "| dx0.015 | not run |" in text
+    # the segment table: every length that fits the 43 s window, the summary's own named
+    rows = re.findall(
+        r"^\| ([\d.]+)( \(the summary's\))? \| .* \| ([\d.]+) \| [\d.]+ \|$", text, re.M
+    )
+    assert [float(seconds) for seconds, *_ in rows] == [8.0, 12.0, 14.0, 16.0, 20.0, 40.0]
+    assert [bool(own) for _, own, _ in rows] == [False, False, True, False, False, False]
+    # a lossless flume's sea scaled by 0.8 is 0.8 of its target whatever the segments
+    np.testing.assert_allclose([float(ratio) for *_, ratio in rows], AMPLITUDE_RATIO, rtol=0.02)
     assert "| 130 s run, dx 0.02 | 0.02 | 3.0 | 5,120 |" in text
     # the cost row, a row per array, a row per array of the missing energy's shares, the way's
     assert text.count("| 130 s run, dx 0.02 |") == 6
