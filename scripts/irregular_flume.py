@@ -10,7 +10,7 @@ and 0.27 L apart) splits the sea into its incident and reflected parts (least sq
 frequency, Mansard & Funke). Asked: the incident Hm0 and Tp at 1 L within 10 % and 5 % of the
 target, and a reflection coefficient above 0.9 at the wall and much lower above the beach.
 
-    python scripts/irregular_flume.py [--threads 1] [--jobs 2]   # runs into runs/irregular_flume
+    python scripts/irregular_flume.py [--threads 1] [--jobs 2] [--runs wall,beach]   # into runs/
     python scripts/irregular_flume.py --collect                  # the page from the runs
 
 writes docs/validation/irregular_flume.md; each completed run's summary, record and gauge
@@ -34,8 +34,11 @@ PAGE = ROOT / "docs" / "validation" / "irregular_flume.md"
 KEPT = ROOT / "docs" / "validation" / "irregular_flume_runs"
 KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
 HM0, TP = 0.06, 1.2
-# the case ends in the wall; the beach replaces it
-RUNS = {"wall": (), "beach": ("flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]",)}
+# the case ends in the wall; the beach replaces it; each end also at dx 0.015 m (Hm0 / dx = 4),
+# where the 48 s runs of docs/validation/irregular_resolution.md lost less of the sea's height
+BEACH = "flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]"
+FINER = "numerics.particle_spacing=0.015"
+RUNS = {"wall": (), "beach": (BEACH,), "wall_dx0.015": (FINER,), "beach_dx0.015": (BEACH, FINER)}
 
 
 def overrides(name: str) -> list[str]:
@@ -54,6 +57,7 @@ def measured(folder: Path) -> dict:
     return {
         "entry": entry,
         "particles": summary["particles"]["total"],
+        "dx": summary["particle_spacing_m"],
         "wall_time_s": summary["wall_time_s"],
         "threads": summary.get("threads"),
         "status": summary["status"],
@@ -68,28 +72,31 @@ def page() -> str:
         "An irregular sea in a flat flume (issue 16)", "irregular_flume.py", PAGE, ROOT, __doc__
     )
     lines += [
-        "| end | particles | wall time (s) | CPU, commit | window (s) | waves at a1 "
-        "| Hm0 at a1 (m) | incident Hm0 (m) | against 0.06 m | incident Tp (s) | against 1.2 s | "
-        "incident Tm-1,0 (s) | reflection coefficient |",
-        "|---|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
+        "| run | dx (m) | particles | wall time (s) | CPU, commit | window (s) | "
+        "Welch segments | waves at a1 | Hm0 at a1 (m) | incident Hm0 (m) | against 0.06 m | "
+        "incident Tp (s) | against 1.2 s | incident Tm-1,0 (s) | reflection coefficient |",
+        "|---|---:|---:|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|",
     ]
+    empty = " |" * 13
     for name in RUNS:
         folder = KEPT / name if (KEPT / name / "summary.json").exists() else OUT / name
         if not (folder / "summary.json").exists():
-            lines.append(f"| {name} | not run | | | | | | | | | | | |")
+            lines.append(f"| {name} | not run |{empty}")
             continue
         m = measured(folder)
         if m["status"] != "completed":
             stopped = f"{m['status']} at t = {m['simulated_time_s']:.1f} s"
-            lines.append(f"| {name} | {stopped} | | | | | | | | | | | |")
+            lines.append(f"| {name} | {stopped} |{empty}")
             continue
         entry = m["entry"]
         incident = entry["split"]["incident"]
         window = entry["window"]
+        welch = entry["spectrum"]
         lines.append(
-            f"| {name} | {m['particles']:,} | {m['wall_time_s']:,.0f} | "
+            f"| {name} | {m['dx']:g} | {m['particles']:,} | {m['wall_time_s']:,.0f} | "
             f"{m['cpu']}, {m['commit']} | "
             f"{window['t_start_s']:.1f}-{window['t_end_s']:.1f} | "
+            f"{welch['segments']} x {welch['segment_s']:.1f} s | "
             f"{entry['statistics']['a1']['zero_crossing']['waves']} | "
             f"{entry['statistics']['a1']['spectral']['hm0']:.4f} | {incident['hm0']:.4f} | "
             f"{incident['hm0'] / HM0 - 1:+.1%} | {incident['tp']:.3f} | "
@@ -98,12 +105,23 @@ def page() -> str:
         )
     lines += [
         "",
-        "Welch spectra of 20 Tp segments (24 s), Hann window, half overlap; statistics over "
-        "0.5-3 fp. Tp is the S^5-weighted peak (Tp5).",
+        "Welch spectra (the summary's: 8 half-overlapping segments of the window, or 20 Tp "
+        "if longer), Hann window; statistics over 0.5-3 fp. Tp is the S^5-weighted peak "
+        "(Tp5). The incident Hm0 against the nominal 0.06 m includes the window's own sample "
+        "of the random sea (about 2 % here: docs/validation/irregular_resolution.md, its "
+        "segment table).",
         "",
     ]
     return "\n".join(lines)
 
 
+def _add_arguments(parser) -> None:
+    parser.add_argument(
+        "--runs", type=lambda text: text.split(","), default=list(RUNS), help="NAME,..."
+    )
+
+
 if __name__ == "__main__":
-    run_then_write(__doc__.split("\n")[0], list(RUNS), run, PAGE, page, ROOT)
+    run_then_write(
+        __doc__.split("\n")[0], lambda args: args.runs, run, PAGE, page, ROOT, _add_arguments
+    )

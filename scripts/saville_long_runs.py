@@ -51,6 +51,7 @@ from validation_runs import (  # noqa: E402
     gauges_override,
     keep_files,
     page_header,
+    resumes,
     run_recorded,
     run_then_write,
 )
@@ -103,9 +104,7 @@ def run(spec: tuple[int, float, str], threads: int) -> str:
     command += ["--set", f"numerics.particle_spacing={dx}", "--threads", str(threads)]
     for setting in (*SETTINGS, *VARIANTS[variant], gauges_setting(case)):
         command += ["--set", setting]
-    # An interrupted run (a stopped session, a signal) goes on from its last checkpoint; its
-    # record keeps the commit it started at and says from which commit it was resumed.
-    resumed = (out / CHECKPOINT).exists()
+    resumed = resumes(out)
     if resumed:
         command.append("--resume")
     log = OUT / f"{out.name}{'.resumed' if resumed else ''}.log"

@@ -101,6 +101,15 @@ def run_recorded(
         return subprocess.call(command, cwd=root, stdout=stream, stderr=stream)
 
 
+def resumes(out: Path) -> bool:
+    """Whether the run in ``out`` was interrupted (a stopped session, a signal) and goes on
+    from its last checkpoint; its record keeps the commit it started at and gains the one it
+    was resumed at (``sphflume run --resume`` refuses a checkpoint of another case)."""
+    from sphflume.checkpoint import CHECKPOINT
+
+    return (out / CHECKPOINT).exists() and not completed(out)
+
+
 def completed(folder: Path) -> bool:
     """Whether ``folder`` holds a run that reached its duration."""
     import json
@@ -120,18 +129,21 @@ def run_and_keep(
 ) -> str:
     """Run ``case`` with ``overrides`` as ``name`` into ``folders[0] / name`` (recorded, see
     :func:`run_recorded`) and keep ``kept_files`` of it in ``folders[1] / name`` once it is
-    complete; a run kept already is not run again. Returns a line for the console."""
+    complete; a run kept already is not run again, an interrupted one goes on from its
+    checkpoint (:func:`resumes`). Returns a line for the console."""
     import sys
 
     out_root, kept_root = folders
     out = out_root / name
     if completed(kept_root / name):
         return f"{name}: done earlier (kept in {kept_root.relative_to(root)})"
+    resumed = resumes(out)
     command = [sys.executable, "-m", "sphflume", "run", str(case), "--out", str(out)]
-    command += ["--threads", str(threads), "--overwrite"]
+    command += ["--threads", str(threads), "--resume" if resumed else "--overwrite"]
     for value in overrides:
         command += ["--set", value]
-    code = run_recorded(command, out, out_root / f"{name}.log", root)
+    log = out_root / f"{name}{'.resumed' if resumed else ''}.log"
+    code = run_recorded(command, out, log, root, keep_record=resumed)
     if completed(out):
         keep_files(out, kept_root / name, kept_files)
     return f"{name}: exit {code}"
