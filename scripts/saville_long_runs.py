@@ -376,6 +376,7 @@ def variant_table(kept: Path = KEPT) -> list[str]:
         "| waves for a 3 % standard error |",
         "|---|---|---|---|---|---|---|---|",
     ]
+    by_variant: dict[tuple[str, str], list[tuple[float, float, int]]] = {}
     for path in kept_runs(kept):
         base_name, _, variant = path.name.rpartition("_")
         base = kept / base_name
@@ -388,12 +389,36 @@ def variant_table(kept: Path = KEPT) -> list[str]:
         differences = np.subtract(volumes, base_volumes)
         spread = float(np.std(differences, ddof=1))
         error = spread / np.sqrt(differences.size) / float(np.mean(base_volumes))
+        difference = block["q_star"] / base_block["q_star"] - 1
+        resolution = base_name.partition("_")[2]
+        found = (difference, error, differences.size)
+        by_variant.setdefault((variant, resolution), []).append(found)
         lines.append(
             f"| {path.name} | {base_name} | {_g(block['q_star'])} | {_g(base_block['q_star'])} "
-            f"| {block['q_star'] / base_block['q_star'] - 1:+.1%} | {spread:.3f} | {error:.1%} "
+            f"| {difference:+.1%} | {spread:.3f} | {error:.1%} "
             f"| {differences.size * (error / 0.03) ** 2:.0f} |"
         )
+    lines += [
+        _pooled_row(variant, resolution, found)
+        for (variant, resolution), found in by_variant.items()
+        if len(found) > 1
+    ]
     return lines
+
+
+def _pooled_row(variant: str, resolution: str, found: list[tuple[float, float, int]]) -> str:
+    """The mean of a variant's relative differences of Q* over the configurations that have it
+    at one resolution (``found``: difference, its standard error, waves), each configuration
+    weighted alike; its standard error from theirs (the configurations' flows are
+    independent), and the waves of all of them together that a 3 % one would take."""
+    differences, errors, waves = np.array(found).T
+    error = float(np.sqrt(np.sum(errors**2))) / differences.size
+    waves = float(np.sum(waves)) * (error / 0.03) ** 2
+    return (
+        f"| {variant}, {resolution}: the mean of {differences.size} configurations | "
+        f"the same configurations | | | {float(np.mean(differences)):+.1%} | | {error:.1%} "
+        f"| {waves:.0f} in all |"
+    )
 
 
 def paddle_figure(runs: list[Path]) -> list[str]:
