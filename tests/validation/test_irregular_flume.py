@@ -23,7 +23,9 @@ against 10.5 % at 0.02 m); the bounds stay the issue's.
 
 from __future__ import annotations
 
+import importlib.util
 import json
+from pathlib import Path
 
 import pytest
 
@@ -34,15 +36,23 @@ import sphflume
 pytestmark = [pytest.mark.validation, pytest.mark.slow]
 
 HM0, TP = 0.06, 1.2
-BEACH = "flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]"
 MIN_WAVES = 100
+
+
+def irregular_flume_script():
+    """scripts/irregular_flume.py, whose runs' overrides (the beach's shape) these are."""
+    path = Path(__file__).resolve().parents[2] / "scripts" / "irregular_flume.py"
+    spec = importlib.util.spec_from_file_location("irregular_flume", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.fixture(scope="module", params=["wall", "beach"])
 def analysed(request, tmp_path_factory, data_dir) -> tuple[str, dict]:
     """(the end, the array's entry of the summary's wave analysis)."""
     out = tmp_path_factory.mktemp(f"irregular_{request.param}")
-    overrides = [BEACH] if request.param == "beach" else []
+    overrides = irregular_flume_script().overrides(request.param)
     case = data_dir / "irregular_flume_long.toml"
     result = sphflume.run(case, out, overrides=overrides, threads=1)
     assert result.summary["status"] == "completed"
