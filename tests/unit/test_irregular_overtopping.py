@@ -1,0 +1,92 @@
+"""scripts/irregular_overtopping.py's page from a sea run's summary, without a run: the toe's
+incident sea, q, Q*, Pov and EurOtop side by side, and a row for each run not made yet."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "irregular_overtopping.py"
+
+
+@pytest.fixture(scope="module")
+def script():
+    spec = importlib.util.spec_from_file_location("irregular_overtopping", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    yield module
+    del sys.modules[spec.name]
+
+
+def _summary(status: str = "completed") -> dict:
+    waves = [{"wave": n, "complete": n < 100, "overtopped_volume_m2": 0.01} for n in range(101)]
+    return {
+        "status": status,
+        "particle_spacing_m": 0.1,
+        "particles": {"total": 6000},
+        "simulated_time_s": 460.0 if status == "completed" else 120.0,
+        "wall_time_s": 4000.0,
+        "wave_analysis": [
+            {"name": "offshore", "target": {"hm0_m": 1.0}},
+            {
+                "name": "toe",
+                "target": {"hm0_m": 1.0},
+                "split": {"reflection_coefficient": 0.41},
+            },
+        ],
+        "overtopping": {
+            "window": {"t_start_s": 20.0, "t_end_s": 460.0},
+            "sea": {"hm0_m": 0.8, "tm_minus_1_0_s": 4.3, "source": "incident sea at the toe"},
+            "mean_discharge_m2_s": 0.05,
+            "q_star": 0.0178,
+            "pov": 0.35,
+            "eurotop_2018_q_star": 0.0089,
+            "waves": waves,
+        },
+    }
+
+
+def _write(folder: Path, summary: dict) -> None:
+    folder.mkdir(parents=True)
+    (folder / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+    (folder / "script_run.json").write_text(json.dumps({"commit": "abc1234"}), encoding="utf-8")
+
+
+def test_page_sets_q_star_beside_eurotop_from_the_incident_sea_at_the_toe(
+    script, tmp_path, monkeypatch
+):
+    monkeypatch.setattr(script, "KEPT", tmp_path / "kept")
+    monkeypatch.setattr(script, "OUT", tmp_path / "out")
+    _write(tmp_path / "kept" / "saville1", _summary())
+    text = script.page()
+    (row,) = [line for line in text.splitlines() if line.startswith("| saville1 |")]
+    cells = [cell.strip() for cell in row.strip("|").split("|")]
+    assert cells[6:] == [
+        "20-460",
+        "100",
+        "0.800 (-20%)",
+        "4.30",
+        "0.41",
+        "0.05",
+        "0.0178",
+        "0.35",
+        "0.0089",
+        "2",
+    ]
+    assert "| lnec | not run |" in text
+
+
+def test_page_says_where_an_interrupted_run_stopped(script, tmp_path, monkeypatch):
+    monkeypatch.setattr(script, "KEPT", tmp_path / "kept")
+    monkeypatch.setattr(script, "OUT", tmp_path / "out")
+    _write(tmp_path / "out" / "lnec", _summary("interrupted"))
+    text = script.page()
+    (row,) = [line for line in text.splitlines() if line.startswith("| lnec |")]
+    assert "interrupted at t = 120.0 s" in row
+    (header,) = [line for line in text.splitlines() if line.startswith("| run |")]
+    assert row.count("|") == header.count("|")
