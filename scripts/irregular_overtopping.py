@@ -60,7 +60,6 @@ def measured(summary: dict) -> dict:
         "target_hm0": toe["target"]["hm0_m"],
         "hm0": block["sea"]["hm0_m"],
         "tm_minus_1_0": block["sea"]["tm_minus_1_0_s"],
-        "source": block["sea"]["source"],
         "reflection": toe.get("split", {}).get("reflection_coefficient"),
         "q": block.get("mean_discharge_m2_s"),
         "q_star": block.get("q_star"),
