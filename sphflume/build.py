@@ -510,7 +510,9 @@ def make_physics(setup: Setup) -> Physics:
             viscosity_case.smagorinsky_constant, viscosity_case.isotropic_constant, setup.dx
         )
     if isinstance(case.walls, DynamicWalls):
-        walls: Any = wall_terms.DynamicWalls()
+        # a dry wall's way back to rho0 takes a sound crossing of the kernel support, 2h / c0:
+        # at most a tenth of it per step (dt <= CFL h / c0, CFL <= 0.2 here: stable, no overshoot)
+        walls: Any = wall_terms.DynamicWalls(rho0=setup.rho0, dry_rate=setup.c0 / (2.0 * h))
     else:
         walls = wall_terms.RepulsiveWalls(
             A=0.01 * setup.c0**2 / h,

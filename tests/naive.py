@@ -375,11 +375,13 @@ def reference_rates(scene: Scene, params: dict) -> dict[str, np.ndarray]:
     ``params``: kernel, h, eta2, rho0, c0, gamma, gx, gz, viscosity ("none", "artificial",
     "laminar", "laminar_sps"), alpha, nu0, Cs, CI, sps_delta, walls ("repulsive" or "dynamic"),
     wall_A, wall_db, still_water_level, wall_h0, wall_cutoff (optional, see
-    :func:`repulsive_wall_acceleration`), delta (None for no delta-SPH), gravity.
+    :func:`repulsive_wall_acceleration`), wall_dry_rate (dynamic walls), delta (None for no
+    delta-SPH), gravity.
 
     Conventions: repulsive wall particles enter no SPH sum and push fluid by the wall force;
     dynamic wall particles enter every sum, integrate continuity (over their fluid neighbours
-    only: no wall-wall pairs) but have no acceleration; only
+    only: no wall-wall pairs; one with no fluid within 2h returns to rho0 at wall_dry_rate
+    instead) but have no acceleration; only
     fluid has a strain rate (a wall's stress is zero); delta-SPH acts between fluid particles;
     gravity is added to the fluid's accelerations. Returns ax, az, drho, p, c, mu_max, txx,
     txz, tzz (tau/rho) and the separate terms (keys ending in _x/_z, e.g. "pressure_x").
@@ -466,6 +468,10 @@ def reference_rates(scene: Scene, params: dict) -> dict[str, np.ndarray]:
             rho0=params["rho0"],
             gravity=params["gravity"],
         )
+    if params["walls"] == "dynamic":  # a dry wall (no fluid within 2h) returns to rho0
+        dry = ~fluid & ~np.any(g.support & fluid[None, :], axis=1)
+        drho = np.where(dry, (params["rho0"] - s.rho) * params["wall_dry_rate"], drho)
     out["drho"] = drho
+    out["dry_walls"] = int(np.sum(dry)) if params["walls"] == "dynamic" else 0
     out["mu_max"] = mu_max(g, sums, s.u, s.w, h, eta2)
     return out

@@ -35,7 +35,21 @@ class RepulsiveWalls(NamedTuple):
 
 
 class DynamicWalls(NamedTuple):
-    """Crespo et al. (2007): wall particles obey continuity and the EOS but move as prescribed."""
+    """Crespo et al. (2007): wall particles obey continuity and the EOS but move as prescribed.
+
+    A wall particle with no fluid within its kernel support (a dry wall) returns to rho0 at
+    ``dry_rate`` [1/s] (:func:`dry_density_rate`): continuity raises a wall's density where a
+    jet strikes it, and gives it back only if the water leaves along the wall's normal. Water
+    that slides off or falls away leaves it dense, and nothing else lowers it; the next jet
+    raises it further. In a Saville basin struck by every wave (configuration 3, dx 0.075 m)
+    a dry particle of the far wall ratcheted from rho0 to 1.3 rho0 in 16 waves, its sound
+    speed (c0 (rho / rho0)^3) halved the time step, and the run stopped at a density error
+    of 0.3 (cases/saville/VALIDATION.md). A dry wall has no fluid to press on it, so its
+    pressure is zero: rho0.
+    """
+
+    rho0: float
+    dry_rate: float
 
 
 @fast_role
@@ -54,6 +68,11 @@ def boundary_acceleration(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
 
     dx, dz = r_i - r_j; du, dw = v_i - v_j; (nx_j, nz_j) the wall's inward unit normal.
     """
+
+
+@fast_role
+def dry_density_rate(walls, rho_i):
+    """Density rate of a wall particle i with no fluid within its kernel support."""
 
 
 @fast_role
@@ -98,6 +117,11 @@ def _repulsive_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
     return force * nx_j, force * nz_j
 
 
+@dry_density_rate.implements(RepulsiveWalls)
+def _repulsive_dry_rate(walls, rho_i):
+    return 0.0  # repulsive walls carry no density
+
+
 @wall_reach2.implements(RepulsiveWalls)
 def _repulsive_reach2(walls):
     return 4.0 * walls.h * walls.h + walls.db * walls.db
@@ -121,3 +145,8 @@ def _dynamic_density(walls, kind_i):
 @boundary_acceleration.implements(DynamicWalls)
 def _dynamic_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
     return 0.0, 0.0
+
+
+@dry_density_rate.implements(DynamicWalls)
+def _dynamic_dry_rate(walls, rho_i):
+    return (walls.rho0 - rho_i) * walls.dry_rate

@@ -30,6 +30,7 @@ from sphflume.physics.viscosity import (
 )
 from sphflume.physics.walls import (
     boundary_acceleration,
+    dry_density_rate,
     evolves_density,
     interacts_as_fluid,
     wall_reach2,
@@ -375,6 +376,7 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
                 # a wall's density answers the fluid only (Crespo et al. 2007; DualSPHysics has
                 # no wall-wall pairs): a paddle sliding over the bed would otherwise compress
                 # both with no fluid involved
+                wet = 0.0
                 for k in range(count):
                     dx, dz, du, dw = pdx[k], pdz[k], pdu[k], pdw[k]
                     r2 = dx * dx + dz * dz
@@ -382,8 +384,11 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
                     F = kernel_gradient_factor(physics.kernel, math.sqrt(r2)) if inside else 0.0
                     vr = du * dx + dw * dz
                     drho += pfluid[k] * pm[k] * vr * F
+                    wet += pfluid[k] if inside else 0.0
                     mu = abs(physics.h * vr / (r2 + physics.eta2))
                     pmu[k] = mu if inside else 0.0
+                if wet == 0.0:
+                    drho = dry_density_rate(physics.walls, rho_i)
             for k in range(count):
                 mu_max = max(mu_max, pmu[k])
         ax_out[i] = ax

@@ -53,6 +53,7 @@ DELTA = 0.1
 SWL = 0.08  # still water below the lattice top (0.10), so eps(z) takes all three branches
 H0 = 0.06
 WALL_A = 0.01 * C0 * C0 / H
+DRY_RATE = C0 / (2.0 * H)  # a dry dynamic wall's return to rho0 [1/s], as sphflume.build sets
 PADDLE_U = 0.3
 
 RTOL = 1e-10
@@ -116,7 +117,7 @@ def make_terms(
     if walls == "repulsive":
         wall_term = wall_terms.RepulsiveWalls(WALL_A, H, DX, C0, SWL, H0)
     else:
-        wall_term = wall_terms.DynamicWalls()
+        wall_term = wall_terms.DynamicWalls(RHO0, DRY_RATE)
     diffusion = density_terms.NoDensityDiffusion()
     if delta:
         diffusion = density_terms.DeltaSPH(DELTA, H, C0, RHO0 * G / C0**2)
@@ -153,6 +154,7 @@ def make_terms(
         still_water_level=SWL,
         wall_h0=H0,
         wall_cutoff=None,  # the documented range sqrt(4h^2 + db^2)
+        wall_dry_rate=DRY_RATE,
         delta=DELTA if delta else None,
         gravity=G,
     )
@@ -219,8 +221,9 @@ def test_rates_match_the_naive_sums(kernel: str, viscosity: str, walls: str, del
     assert np.all(rates.ax[walls_mask] == 0.0) and np.all(rates.az[walls_mask] == 0.0)
     if walls == "repulsive":  # walls carry no density rate and set no timestep limit
         assert np.all(rates.drho[walls_mask] == 0.0) and np.all(rates.mu_max[walls_mask] == 0.0)
-    else:  # dynamic walls integrate continuity
+    else:  # dynamic walls integrate continuity; the scene's dry ones return to rho0
         assert np.count_nonzero(rates.drho[walls_mask]) > walls_mask.sum() // 2
+        assert expected["dry_walls"] > 0
 
 
 def test_the_wall_scene_has_wall_pairs_beyond_2h() -> None:
@@ -312,7 +315,9 @@ def test_uniform_translation_leaves_density_and_viscosity_unchanged(
 ) -> None:
     scene = make_scene(walls, seed=3)
     n = scene.x.size
-    scene = scene._replace(u=np.full(n, 0.7), w=np.full(n, -0.2))
+    # walls at rho0, so that the dry ones among them have no density of their own to give back
+    rho = np.where(scene.kind == 0, scene.rho, RHO0)
+    scene = scene._replace(u=np.full(n, 0.7), w=np.full(n, -0.2), rho=rho)
     physics, _ = make_terms(kernel, viscosity, walls, False)
     rates = solver_rates(physics, scene)
     assert np.all(rates.drho == 0.0)
@@ -323,15 +328,53 @@ def test_uniform_translation_leaves_density_and_viscosity_unchanged(
     np.testing.assert_array_equal(rates.az[scene.kind == 0], resting.az[scene.kind == 0])
 
 
+def dry_walls(scene: naive.Scene, kernel: str) -> np.ndarray:
+    """Which particles are walls with no fluid within the kernel's support."""
+    g = naive.pair_geometry(kernel, H, scene.x, scene.z)
+    fluid = scene.kind == 0
+    return ~fluid & ~np.any(g.support & fluid[None, :], axis=1)
+
+
+def test_a_dry_dynamic_wall_returns_to_rho0_and_a_wet_one_obeys_continuity() -> None:
+    """A wall struck by a jet and left dry keeps the density the jet gave it unless something
+    takes it back (its continuity sum is empty): it relaxes to rho0 at DRY_RATE. A fluid
+    particle inside its support makes it wet again, and continuity alone sets its rate."""
+    physics, _ = make_terms("quadratic", "none", "dynamic", False)
+    scene = naive.Scene(
+        x=np.array([0.0, 1.5 * H]),
+        z=np.zeros(2),
+        u=np.array([0.0, -0.5]),
+        w=np.zeros(2),
+        rho=np.array([1.2 * RHO0, RHO0]),
+        m=np.full(2, RHO0 * DX * DX),
+        kind=np.array([1, 0]),
+        nx=np.array([1.0, 0.0]),
+        nz=np.zeros(2),
+    )
+    wet = solver_rates(physics, scene)
+    g = naive.pair_geometry("quadratic", H, scene.x, scene.z)
+    continuity = naive.continuity_rate(g, g.support, scene.u, scene.w, scene.m)
+    assert wet.drho[0] == pytest.approx(continuity[0], rel=1e-12) and continuity[0] != 0.0
+    far = scene._replace(x=np.array([0.0, 2.5 * H]))
+    dry = solver_rates(physics, far)
+    assert dry.drho[0] == pytest.approx(-0.2 * RHO0 * DRY_RATE, rel=1e-12)
+
+
 def test_a_paddle_sliding_over_the_bed_compresses_no_wall() -> None:
     """Dynamic walls: wall densities answer the fluid only, not other walls moving past."""
     scene = make_scene("dynamic", seed=5)
     walls = scene.kind != 0
     scene = scene._replace(
-        x=scene.x[walls], z=scene.z[walls], u=scene.u[walls], w=scene.w[walls],
-        rho=scene.rho[walls], m=scene.m[walls], kind=scene.kind[walls],
-        nx=scene.nx[walls], nz=scene.nz[walls],
-    )  # fmt: skip
+        x=scene.x[walls],
+        z=scene.z[walls],
+        u=scene.u[walls],
+        w=scene.w[walls],
+        rho=np.full(walls.sum(), RHO0),
+        m=scene.m[walls],
+        kind=scene.kind[walls],
+        nx=scene.nx[walls],
+        nz=scene.nz[walls],
+    )  # fmt: skip  (at rho0: a dry wall's own return to rho0 is then zero too)
     assert np.any(scene.u != 0.0)  # the paddle moves, the bed does not
     physics, _ = make_terms("wendland_c2", "none", "dynamic", False)
     assert np.all(solver_rates(physics, scene).drho == 0.0)
@@ -342,6 +385,8 @@ def test_delta_sph_leaves_a_hydrostatic_fluid_at_rest_alone() -> None:
     scene = make_scene("dynamic", seed=4)
     n = scene.x.size
     rho = RHO0 + RHO0 * G * (SWL - scene.z) / C0**2
+    # the walls out of the fluid's reach at rho0: a dry wall returns to it, a test of its own
+    rho = np.where(dry_walls(scene, "cubic_spline"), RHO0, rho)
     scene = scene._replace(u=np.zeros(n), w=np.zeros(n), rho=rho)
     physics, params = make_terms("cubic_spline", "artificial", "dynamic", True)
     rates = solver_rates(physics, scene)
