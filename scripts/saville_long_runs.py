@@ -182,7 +182,7 @@ def run_lines(path: Path) -> list[str]:
         f"## {summary['case']}, dx = {summary['particle_spacing_m']:g} m{label} "
         f"(`cases/saville/long_results/{path.name}`)",
         "",
-        f"Commit {record['commit']}; {integrator(summary)}; {summary['steps']:,} steps to t = "
+        f"Commit {commits(record)}; {integrator(summary)}; {summary['steps']:,} steps to t = "
         f"{summary['simulated_time_s']:.1f} s in {summary['wall_time_s']:,.0f} s on "
         f"{summary['threads']} thread(s) of {cpu(record)}; status {summary['status']}; "
         f"particles lost {balance['particles_lost']}.",
@@ -270,6 +270,13 @@ def offset_limit(path: Path, summary: dict) -> float:
     )
 
 
+def commits(record: dict) -> str:
+    """The commit a run started at, and those it was resumed at (a stopped session's run goes
+    on at the commit of the next)."""
+    later = [entry["commit"] for entry in record.get("resumed", [])]
+    return record["commit"] + (f", resumed at {', '.join(later)}" if later else "")
+
+
 def cpu(record: dict) -> str:
     """The CPU a run ran on, where its record says (runs from before 111a0f4 do not)."""
     return record.get("cpu", "CPU not recorded")
@@ -355,7 +362,7 @@ def window_table(kept: Path = KEPT) -> list[str]:
             f"| {summary['case']} | {summary['particle_spacing_m']:g} | {integrator(summary)} | "
             f"{density_treatment(summary, [path / 'script_run.json'], ROOT)} | "
             f"{summary['particles']['total']:,} | {summary['wall_time_s']:,.0f} | {cpu(record)} | "
-            f"{record['commit']} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
+            f"{commits(record)} | {_g(block['q_star'])} | {_g(short.get('q_star'))} | "
             f"{spread} | {within_target(heights)} | "
             f"{within_target(incident) if incident else '-'} | "
             f"{within_target(first) if first else '-'} | "
