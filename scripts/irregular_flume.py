@@ -26,7 +26,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import page_header, run_and_keep, run_then_write  # noqa: E402
+from validation_runs import page_header, run_and_keep, run_named_then_write  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 OUT = ROOT / "runs" / "irregular_flume"
@@ -115,13 +115,5 @@ def page() -> str:
     return "\n".join(lines)
 
 
-def _add_arguments(parser) -> None:
-    parser.add_argument(
-        "--runs", type=lambda text: text.split(","), default=list(RUNS), help="NAME,..."
-    )
-
-
 if __name__ == "__main__":
-    run_then_write(
-        __doc__.split("\n")[0], lambda args: args.runs, run, PAGE, page, ROOT, _add_arguments
-    )
+    run_named_then_write(__doc__.split("\n")[0], RUNS, run, PAGE, page, ROOT)

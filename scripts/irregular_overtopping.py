@@ -27,7 +27,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import completed, page_header, run_and_keep, run_then_write  # noqa: E402
+from validation_runs import completed, page_header, run_and_keep, run_named_then_write  # noqa: E402
 
 OUT = ROOT / "runs" / "irregular_overtopping"
 PAGE = ROOT / "docs" / "validation" / "irregular_overtopping.md"
@@ -126,13 +126,5 @@ def page() -> str:
     return "\n".join(lines)
 
 
-def _add_arguments(parser) -> None:
-    parser.add_argument(
-        "--runs", type=lambda text: text.split(","), default=list(RUNS), help="NAME,..."
-    )
-
-
 if __name__ == "__main__":
-    run_then_write(
-        __doc__.split("\n")[0], lambda args: args.runs, run, PAGE, page, ROOT, _add_arguments
-    )
+    run_named_then_write(__doc__.split("\n")[0], RUNS, run, PAGE, page, ROOT)

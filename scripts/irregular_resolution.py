@@ -40,7 +40,7 @@ from validation_runs import (  # noqa: E402
     gauges_override,
     page_header,
     run_and_keep,
-    run_then_write,
+    run_named_then_write,
 )
 
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
@@ -474,13 +474,5 @@ def _segment_section() -> list[str]:
     ]
 
 
-def _add_arguments(parser) -> None:
-    parser.add_argument(
-        "--runs", type=lambda text: text.split(","), default=list(RUNS), help="NAME,..."
-    )
-
-
 if __name__ == "__main__":
-    run_then_write(
-        __doc__.split("\n")[0], lambda args: args.runs, run, PAGE, page, ROOT, _add_arguments
-    )
+    run_named_then_write(__doc__.split("\n")[0], RUNS, run, PAGE, page, ROOT)

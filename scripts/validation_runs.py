@@ -38,6 +38,24 @@ def run_then_write(
     print(f"wrote {page_path.relative_to(root)}")
 
 
+def run_named_then_write(
+    description: str,
+    runs: Iterable[str],
+    run: Callable[[object, int], str],
+    page_path: Path,
+    page: Callable[[], str],
+    root: Path,
+) -> None:
+    """:func:`run_then_write` with ``--runs NAME,...`` choosing among ``runs`` (default: all)."""
+
+    def add_runs(parser: argparse.ArgumentParser) -> None:
+        parser.add_argument(
+            "--runs", type=lambda text: text.split(","), default=list(runs), help="NAME,..."
+        )
+
+    run_then_write(description, lambda args: args.runs, run, page_path, page, root, add_runs)
+
+
 def array_gauge_name(x: float) -> str:
     """The name of an array gauge at x (the schema allows letters, digits, _ and -)."""
     return f"array_{x:g}".replace(".", "_")
