@@ -211,11 +211,13 @@ def gauge_wave_heights(
     period: float,
     *,
     partial_last: bool = False,
+    starts: list[float] | None = None,
 ) -> list[float]:
     """Height (max - min of eta) of each wave at a gauge, wave n from its n-th start
-    (:func:`wave_starts`) to the next; the last one period long, and only if a period of it
-    was sampled unless ``partial_last``."""
-    starts = wave_starts(t, eta, wave_height, period)
+    (:func:`wave_starts`, or ``starts`` where the caller found them) to the next; the last one
+    period long, and only if a period of it was sampled unless ``partial_last``."""
+    if starts is None:
+        starts = wave_starts(t, eta, wave_height, period)
     ends = starts[1:]
     if starts and (partial_last or t[-1] - starts[-1] >= period):
         ends.append(starts[-1] + period)

@@ -292,9 +292,13 @@ def _per_wave(setup, t, volume, starts, offshore, wave_height, period) -> list[d
     heights, splits = [], []
     if offshore:
         t_gauge, eta = offshore
-        heights = gauge_wave_heights(t_gauge, eta if eta.ndim == 1 else eta[0], wave_height, period)
+        eta_offshore = eta if eta.ndim == 1 else eta[0]
+        starts_offshore = wave_starts(t_gauge, eta_offshore, wave_height, period)
+        heights = gauge_wave_heights(
+            t_gauge, eta_offshore, wave_height, period, starts=starts_offshore
+        )
         if eta.ndim == 2:
-            splits = _offshore_splits(setup, t_gauge, eta, wave_height, period)
+            splits = _offshore_splits(setup, t_gauge, eta, wave_height, period, starts_offshore)
     rows = []
     for n, (start, end, overtopped, complete) in enumerate(
         per_wave_volumes(t, volume, starts), start=1
@@ -320,9 +324,15 @@ def _per_wave(setup, t, volume, starts, offshore, wave_height, period) -> list[d
 
 
 def _offshore_splits(
-    setup: Setup, t: np.ndarray, eta: np.ndarray, wave_height: float, period: float
+    setup: Setup,
+    t: np.ndarray,
+    eta: np.ndarray,
+    wave_height: float,
+    period: float,
+    starts: list[float],
 ) -> list[RegularSplit | None]:
-    """Wave n at the offshore gauge (its n-th start) split over the incident array."""
+    """Wave n at the offshore gauge (from its n-th start, ``starts``) split over the incident
+    array."""
     x = {gauge.name: gauge.x for gauge in setup.case.gauges}
     names = incident_array(setup.case)
     geometry = ArrayGeometry.along(
@@ -332,7 +342,6 @@ def _offshore_splits(
         period,
         setup.g,
     )
-    starts = wave_starts(t, eta[0], wave_height, period)
     depth = setup.profile.water_depth_at(x[OFFSHORE_GAUGE])
     harmonics = harmonics_for(wave_height, period, depth, setup.g)
     splits = split_regular(t, eta, geometry, period, starts, harmonics)
