@@ -53,15 +53,19 @@ class Scene:
 
 
 LEAPFROG = ('numerics.integrator="leapfrog"',)
+# the shipped cases' integrator since they took the leapfrog; the scenes name theirs
+PREDICTOR_CORRECTOR = ('numerics.integrator="predictor_corrector"',)
 
 
-def _dam_break(n_across: int, label: str, extra: tuple[str, ...] = ()) -> Scene:
+def _dam_break(
+    n_across: int, label: str, integrator: tuple[str, ...] = PREDICTOR_CORRECTOR
+) -> Scene:
     spacing = COLUMN_WIDTH / n_across
-    scheme = ", leapfrog" if extra else ", predictor-corrector"
+    scheme = ", leapfrog" if integrator == LEAPFROG else ", predictor-corrector"
     return Scene(
         f"dam break {label} (dx = a/{n_across}{scheme})",
         "cases/dam_break.toml",
-        (f"numerics.particle_spacing={spacing!r}", *extra),
+        (f"numerics.particle_spacing={spacing!r}", *integrator),
     )
 
 
@@ -74,7 +78,11 @@ SCENES = {
     "dam20k": _dam_break(82, "20k"),
     "dam20k_leapfrog": _dam_break(82, "20k", LEAPFROG),
     "dam80k": _dam_break(180, "80k"),
-    "saville20k": Scene("Saville config 1 (dx = 0.05 m, predictor-corrector)", SAVILLE, REFLECTING),
+    "saville20k": Scene(
+        "Saville config 1 (dx = 0.05 m, predictor-corrector)",
+        SAVILLE,
+        (*PREDICTOR_CORRECTOR, *REFLECTING),
+    ),
     "saville20k_leapfrog": Scene(
         "Saville config 1 (dx = 0.05 m, leapfrog)", SAVILLE, (*LEAPFROG, *REFLECTING)
     ),

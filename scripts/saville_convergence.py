@@ -68,9 +68,11 @@ DEFAULT_RESULTS = ROOT / "cases" / "saville" / "results"
 # seed paper's Shepard filter: its runs had it with the walls in its sums (before b5345ed,
 # SWELLING_NOTE). A run today gets the filter over the fluid alone; the study is to be made
 # again with the cases' delta-SPH, when the second setting goes and the kept results with it.
+# Its runs had the predictor-corrector too (the shipped cases have had the leapfrog since).
 STUDY_SETTINGS = (
     'wavemaker.absorption="none"',
     'numerics.density_treatment={kind="shepard", interval=30}',
+    'numerics.integrator="predictor_corrector"',
 )
 # the conclusion of the comparison with DualSPHysics (scripts/saville_diagnosis_page.py)
 DIAGNOSIS_CONCLUSION = ROOT / "cases" / "saville" / "diagnosis" / "conclusion.md"
@@ -306,13 +308,14 @@ def _fmt(value: float | None, spec: str) -> str:
 
 
 SWELLING_NOTE = [
-    "**Every run on this page so far had the Shepard filter with the wall particles in its "
-    "sums** (the cases' density treatment before b5345ed), with which the water swelled "
+    "**Every run of the 6-wave table had the Shepard filter with the wall particles in its "
+    "sums** (the cases' density treatment before b5345ed) and the predictor-corrector, with "
+    "which the water swelled "
     "under the waves, by 3-6 % of its depth by t = 40 s and 5-14 % by t = 106 s, and the "
     "surface rose (docs/validation/water_swelling.md): their Q* are high by it (configuration "
     "1 at dx 0.1 m over waves 2-6: 0.059 against 0.039 with the same filter over the fluid "
-    "alone). The shipped cases now have delta-SPH; the tables are to be run again with it, "
-    "and each row's density treatment is named where it differs.",
+    "alone). The shipped cases now have delta-SPH and the leapfrog; that table is to be run "
+    "again with them. The 20-wave table names each row's integrator and density treatment.",
     "",
 ]
 

@@ -3,8 +3,9 @@
 Each run is a shipped Saville configuration (cases/saville/configN.toml) with
 ``wavemaker.absorption = "active"``, ``wavemaker.order = 2``,
 ``flume.shape.basin_drains = true``, ``flume.shape.basin_returns = true`` (the drained water
-put back in front of the paddle; a run without it is labelled), ``run.duration = 106`` and
-``overtopping.last_wave = 20`` (the 20th wave's start is reached by about t = 100 s). The page
+put back in front of the paddle; a run without it is labelled), ``run.duration = 106``,
+``overtopping.last_wave = 20`` (the 20th wave's start is reached by about t = 100 s) and the
+predictor-corrector (the shipped cases' leapfrog is the variant ``leapfrog``). The page
 lists, per run, each wave's overtopped volume and the wave height at the offshore gauge
 (x = 7 m; max - min of the wave, incident and reflected together) and, where the run recorded
 the offshore array (gauges at x = 3, 5, 7 and 8.5 m), the wave's incident height there (crest
@@ -26,7 +27,8 @@ cases/saville/VALIDATION.md (``window_table``, used by scripts/saville_convergen
 written; the run folders stay in runs/saville_long. The runs made before b5345ed had the
 Shepard filter with the wall particles in its sums, with which the water swelled
 (docs/validation/water_swelling.md); their folders end in ``_shepard_walls`` and the table
-says so: they are kept for comparison, not as results. The shipped cases now have delta-SPH.
+says so: they are kept for comparison, not as results. The shipped cases now have delta-SPH
+and the leapfrog; a run here is of the predictor-corrector unless its variant is ``leapfrog``.
 Wall times are of one thread with another run beside it on the 2-core VM, whose CPU changed
 between sessions: the runs record theirs since 111a0f4; every page written before, these
 runs' included, was written on an "Intel(R) Xeon(R) Processor". Compare wall times of one
@@ -73,6 +75,9 @@ SETTINGS = (
     "flume.shape.basin_returns=true",
     "run.duration=106",
     "overtopping.last_wave=20",
+    # the integrator of the rows made before the shipped cases took the leapfrog, which is a
+    # variant here (below)
+    'numerics.integrator="predictor_corrector"',
 )
 # a run's variant (the third field of --runs, and its folder's suffix): settings on top of SETTINGS
 # (cfl0.2001: the same run nudged, for the scatter of Q* between two runs that differ by

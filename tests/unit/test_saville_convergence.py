@@ -169,6 +169,8 @@ def test_the_batch_command_sweeps_the_spacings(study, tmp_path) -> None:
         'wavemaker.absorption="none"',
         "--set",
         'numerics.density_treatment={kind="shepard", interval=30}',
+        "--set",
+        'numerics.integrator="predictor_corrector"',
         "--jobs",
         "2",
     ]
