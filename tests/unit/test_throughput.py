@@ -11,6 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from sphflume import throughput
+from sphflume.case.io import read_case
 from sphflume.cli import app
 
 runner = CliRunner()
@@ -73,9 +74,10 @@ def test_validate_says_what_its_estimate_rests_on(record, cases_dir) -> None:
     result = runner.invoke(app, ["validate", tank, "--json"])
     assert json.loads(result.stdout)["wall_time_estimate"] is None
     assert "none yet" in runner.invoke(app, ["validate", tank]).stdout
+    integrator = read_case(tank).numerics.integrator  # the estimate is of runs of the same
     for rate in (1e6, 3e6, 2e6):
         for threads in (1, 2):
-            throughput.record_run(summary(rate, threads), "predictor_corrector")
+            throughput.record_run(summary(rate, threads), integrator)
     info = json.loads(runner.invoke(app, ["validate", tank, "--json"]).stdout)
     estimate = info["wall_time_estimate"]
     assert estimate["particle_steps_per_s"] == 2e6
