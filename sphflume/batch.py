@@ -399,21 +399,74 @@ def _run_locally(jobs, workers, _scheduler, tell):
                     return items
 
         remaining = list(jobs)
-        while remaining:
-            pool = ProcessPoolExecutor(
-                max_workers=workers, mp_context=context, initializer=_ignore_interrupts
-            )
-            again: list[Job] = []
-            with pool:
-                futures = {pool.submit(run_job, job, channel, stop): job for job in remaining}
-                try:
-                    yield from _follow(futures, drain, tell_started, retry, again)
-                except BaseException:
-                    stop.set()
-                    for future in futures:
-                        future.cancel()
-                    raise
-            remaining = again
+        with _stopping_signals() as stopped_by:
+            while remaining:
+                pool = ProcessPoolExecutor(
+                    max_workers=workers, mp_context=context, initializer=_ignore_interrupts
+                )
+                again: list[Job] = []
+                with pool:
+                    futures = {pool.submit(run_job, job, channel, stop): job for job in remaining}
+                    try:
+                        yield from _follow(futures, drain, tell_started, retry, again)
+                    except BaseException:
+                        stop.set()
+                        for future in futures:
+                            future.cancel()
+                        _stop_the_running_cases(pool, stopped_by)
+                        raise
+                remaining = again
+
+
+@contextlib.contextmanager
+def _stopping_signals():
+    """SIGINT and SIGTERM stop the batch (KeyboardInterrupt), also where SIGINT is ignored (a
+    batch started in the background, ``&``), as they stop ``sphflume run``; yields a list that
+    holds the signal once one came. Handlers need the main thread: elsewhere nothing changes."""
+    stopped_by: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield stopped_by
+        return
+
+    def interrupt(signum: int, _frame: Any) -> None:
+        stopped_by.append(signum)
+        raise KeyboardInterrupt
+
+    previous = {signum: signal.signal(signum, interrupt) for signum in STOPPING_SIGNALS}
+    try:
+        yield stopped_by
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+
+
+STOPPING_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _stop_the_running_cases(pool: Any, stopped_by: list[int]) -> None:
+    """Pass the stop on to the workers (SIGINT: a running case checkpoints and stops, an idle
+    worker ignores it), unless they had it already: a terminal's Ctrl-C reaches every process
+    of its foreground group, the workers with the batch, and a second signal would stop their
+    cases at once, without a checkpoint."""
+    if os.name != "posix" or (stopped_by[:1] == [signal.SIGINT] and _in_terminal_foreground()):
+        return
+    for process in list(getattr(pool, "_processes", {}).values()):
+        with contextlib.suppress(OSError):
+            os.kill(process.pid, signal.SIGINT)
+
+
+def _in_terminal_foreground() -> bool:
+    """Whether this process's group is the foreground group of its controlling terminal."""
+    try:
+        tty = os.open("/dev/tty", os.O_RDONLY | os.O_NOCTTY)
+    except OSError:
+        return False
+    try:
+        return os.tcgetpgrp(tty) == os.getpgrp()
+    except OSError:
+        return False
+    finally:
+        os.close(tty)
 
 
 def _run_on_dask(jobs, _workers, scheduler, tell):

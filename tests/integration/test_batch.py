@@ -321,6 +321,36 @@ def test_ctrl_c_stops_the_running_case_and_starts_no_other(tmp_path) -> None:
     assert summary["status"] == "interrupted"
 
 
+@pytest.mark.parametrize("name", ["SIGINT", "SIGTERM"])
+def test_a_signal_to_a_background_batch_stops_its_running_case_at_a_checkpoint(
+    tmp_path, name
+) -> None:
+    """``kill -INT`` (or ``-TERM``) of a batch started in the background: SIGINT was ignored
+    there, and the signal reaches the batch alone, which passes it on to the running case."""
+    import signal
+
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    sets = [arg for value in TINY for arg in ("--set", value)]
+    sets += ["--set", "run.duration=0.3"]
+    command = [sys.executable, "-m", "sphflume", "batch", str(DAM_BREAK), "--out", str(tmp_path)]
+    command += [*sets, "--sweep", "numerics.cfl=0.2,0.15", "--jobs", "1"]
+    process = subprocess.Popen(
+        command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True,  # no terminal: as under nohup, or from a script
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),  # as after `&`
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(tmp_path.glob("*/checkpoint.h5")):
+        time.sleep(0.1)
+    os.kill(process.pid, getattr(signal, name))  # the batch alone
+    assert process.wait(timeout=120) == 130
+    started = sorted(p.parent.name for p in tmp_path.glob("*/summary.json"))
+    assert started == ["dam_break_cfl-0.2"]
+    summary = json.loads((tmp_path / started[0] / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    assert summary["message"].startswith("stopped by SIGINT")  # at a checkpoint, resumable
+
+
 def _folder_with(tmp_path: Path, status: str, changes: list[str], checkpoint: bool) -> Path:
     """A folder whose summary records a run of the tiny dam break with ``changes`` applied."""
     folder = tmp_path / "dam_break"
