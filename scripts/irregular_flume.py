@@ -111,8 +111,76 @@ def page() -> str:
         "of the random sea (about 2 % here: docs/validation/irregular_resolution.md, its "
         "segment table).",
         "",
+        *band_table(),
     ]
     return "\n".join(lines)
+
+
+# bands of the peak frequency fp over which the reflection is told apart
+BANDS = ((0.5, 0.8), (0.8, 1.2), (1.2, 1.6), (1.6, 2.2), (2.2, 3.0))
+
+
+def band_table() -> list[str]:
+    """Each completed run's reflection coefficient per band of the sea (the summary's split
+    redone from the kept gauge series with its window and segments), and each band's share of
+    the incident energy: whether a run's Kr is the peak's or the ends of the band's."""
+    heading = " | ".join(f"{lo:g}-{hi:g} fp" for lo, hi in BANDS)
+    lines = [
+        "Reflection coefficient per band, sqrt(E_r / E_i) over the band's usable frequencies "
+        "(in brackets: the band's share of the incident energy over 0.5-3 fp):",
+        "",
+        f"| run | {heading} | 0.5-3 fp, so redone | the summary's |",
+        "|---|" + "---:|" * (len(BANDS) + 2),
+    ]
+    for name in RUNS:
+        folder = KEPT / name
+        if not (folder / "summary.json").exists() or measured(folder)["status"] != "completed":
+            continue
+        *bands, (whole, _) = band_reflection(folder)
+        cells = [f"{kr:.2f} ({share:.2f})" for kr, share in bands]
+        summary_kr = measured(folder)["entry"]["split"]["reflection_coefficient"]
+        lines.append(f"| {name} | {' | '.join(cells)} | {whole:.2f} | {summary_kr:.2f} |")
+    return [*lines, ""]
+
+
+def band_reflection(folder: Path) -> list[tuple[float, float]]:
+    """(Kr, share of the incident energy) per band of BANDS, then over all of them, for the
+    run kept in ``folder``."""
+    import numpy as np
+
+    from sphflume.case.io import validate_saved_case
+    from sphflume.diagnostics.spectral_split import split_spectra
+    from sphflume.output.series import CsvSeries
+
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    case = validate_saved_case(summary["inputs"])
+    (entry,) = summary["wave_analysis"]
+    x = {gauge.name: gauge.x for gauge in case.gauges}
+    gauges = CsvSeries.load(folder / "gauges.csv")
+    t = gauges.column("t")
+    inside = (t >= entry["window"]["t_start_s"]) & (t <= entry["window"]["t_end_s"])
+    eta = np.array([gauges.column(name)[inside] for name in entry["gauges"]])
+    split = split_spectra(
+        t[inside],
+        eta,
+        [x[name] for name in entry["gauges"]],
+        entry["split"]["depth_m"],
+        segment_seconds=entry["spectrum"]["segment_s"],
+    )
+    f, usable = split.incident.frequency, split.usable
+    incident, reflected = split.incident.density, split.reflected.density
+    fp = 1.0 / TP
+    whole = usable & (f > BANDS[0][0] * fp) & (f <= BANDS[-1][1] * fp)
+    found = []
+    for lo, hi in (*BANDS, (BANDS[0][0], BANDS[-1][1])):
+        band = usable & (f > lo * fp) & (f <= hi * fp)
+        found.append(
+            (
+                float(np.sqrt(reflected[band].sum() / incident[band].sum())),
+                float(incident[band].sum() / incident[whole].sum()),
+            )
+        )
+    return found
 
 
 if __name__ == "__main__":
