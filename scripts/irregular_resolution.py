@@ -48,6 +48,7 @@ OUT = ROOT / "runs" / "irregular_resolution"
 PAGE = ROOT / "docs" / "validation" / "irregular_resolution.md"
 KEPT = ROOT / "docs" / "validation" / "irregular_resolution_runs"
 LONG_RUN = ROOT / "docs" / "validation" / "irregular_flume_runs" / "wall"
+LONG_RUN_FINER = LONG_RUN.with_name("wall_dx0.015")
 KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
 DURATION = 48.0
 COMPONENTS = 271  # the 130 s case's count (the count follows run.duration): the same sea
@@ -262,6 +263,8 @@ def _method_check() -> dict:
 def _runs() -> list[tuple[str, Path]]:
     """The runs the page shows, each with the folder its files are in (kept, else runs/)."""
     found = [("130 s run, dx 0.02", LONG_RUN)]
+    if completed(LONG_RUN_FINER):
+        found.append(("130 s run, dx 0.015", LONG_RUN_FINER))
     for name in RUNS:
         folder = KEPT / name if completed(KEPT / name) else OUT / name
         found.append((name, folder))

@@ -16,7 +16,8 @@ bound leaves room for the split's own error at the array's ends of the band.
 Not met yet: the wall run of 2026-12-17 (docs/validation/irregular_flume.md, 4,526 s on one
 thread) has the incident Hm0 12 % low (0.0527 m) and Kr 0.90, so this test fails on it; the
 beach run (45f1e8c, 4,351 s) has Kr 0.28, within its bound, and the incident Hm0 14 % low
-(0.0516 m), outside. Where the height goes (docs/validation/irregular_resolution.md):
+(0.0516 m), outside; the wall run at dx 0.015 (8,036 s) has Hm0 11.0 % low and Kr 0.96, so
+the case stays at dx 0.02. Where the height goes (docs/validation/irregular_resolution.md):
 30 % of the missing energy at 1 L is the peak band's, 70 % the short components' numerical
 loss on the way, which shrinks with dx (at 0.015 m the 48 s runs' deficit at 1 L was 7.7 %
 against 10.5 % at 0.02 m); the bounds stay the issue's.
