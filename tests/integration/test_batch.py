@@ -299,20 +299,8 @@ def test_ctrl_c_stops_the_running_case_and_starts_no_other(tmp_path) -> None:
     """A job already handed to a worker's queue must not start after Ctrl-C either."""
     import signal
 
-    env = dict(os.environ, NUMBA_NUM_THREADS="1")
-    sets = [arg for value in TINY for arg in ("--set", value)]
-    sets += ["--set", "run.duration=0.3"]
-    command = [sys.executable, "-m", "sphflume", "batch", str(DAM_BREAK), "--out", str(tmp_path)]
-    command += [*sets, "--sweep", "numerics.cfl=0.2,0.15,0.1", "--jobs", "1"]
-    process = subprocess.Popen(
-        command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True,
-        # as from a terminal: a suite started in the background has SIGINT ignored
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
-    )  # fmt: skip
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not list(tmp_path.glob("*/checkpoint.h5")):
-        time.sleep(0.1)
+    # as from a terminal: a suite started in the background has SIGINT ignored
+    process = _batch_at_its_first_checkpoint(tmp_path, "0.2,0.15,0.1", signal.SIG_DFL)
     os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C: the whole group
     assert process.wait(timeout=120) == 130
     started = sorted(p.parent.name for p in tmp_path.glob("*/summary.json"))
@@ -329,19 +317,7 @@ def test_a_signal_to_a_background_batch_stops_its_running_case_at_a_checkpoint(
     there, and the signal reaches the batch alone, which passes it on to the running case."""
     import signal
 
-    env = dict(os.environ, NUMBA_NUM_THREADS="1")
-    sets = [arg for value in TINY for arg in ("--set", value)]
-    sets += ["--set", "run.duration=0.3"]
-    command = [sys.executable, "-m", "sphflume", "batch", str(DAM_BREAK), "--out", str(tmp_path)]
-    command += [*sets, "--sweep", "numerics.cfl=0.2,0.15", "--jobs", "1"]
-    process = subprocess.Popen(
-        command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-        start_new_session=True,  # no terminal: as under nohup, or from a script
-        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN),  # as after `&`
-    )  # fmt: skip
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and not list(tmp_path.glob("*/checkpoint.h5")):
-        time.sleep(0.1)
+    process = _batch_at_its_first_checkpoint(tmp_path, "0.2,0.15", signal.SIG_IGN)  # after `&`
     os.kill(process.pid, getattr(signal, name))  # the batch alone
     assert process.wait(timeout=120) == 130
     started = sorted(p.parent.name for p in tmp_path.glob("*/summary.json"))
@@ -349,6 +325,27 @@ def test_a_signal_to_a_background_batch_stops_its_running_case_at_a_checkpoint(
     summary = json.loads((tmp_path / started[0] / "summary.json").read_text())
     assert summary["status"] == "interrupted"
     assert summary["message"].startswith("stopped by SIGINT")  # at a checkpoint, resumable
+
+
+def _batch_at_its_first_checkpoint(tmp_path: Path, cfls: str, sigint) -> subprocess.Popen:
+    """A batch of the tiny dam break over ``numerics.cfl=cfls``, one job at a time, in a
+    session of its own (no terminal) with SIGINT's disposition ``sigint``, once its first case
+    has written a checkpoint."""
+    import signal
+
+    env = dict(os.environ, NUMBA_NUM_THREADS="1")
+    sets = [arg for value in TINY for arg in ("--set", value)]
+    sets += ["--set", "run.duration=0.3"]
+    command = [sys.executable, "-m", "sphflume", "batch", str(DAM_BREAK), "--out", str(tmp_path)]
+    command += [*sets, "--sweep", f"numerics.cfl={cfls}", "--jobs", "1"]
+    process = subprocess.Popen(
+        command, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, sigint),
+    )  # fmt: skip
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and not list(tmp_path.glob("*/checkpoint.h5")):
+        time.sleep(0.1)
+    return process
 
 
 def _folder_with(tmp_path: Path, status: str, changes: list[str], checkpoint: bool) -> Path:
