@@ -134,18 +134,21 @@ def band_table() -> list[str]:
     ]
     for name in RUNS:
         folder = KEPT / name
-        if not (folder / "summary.json").exists() or measured(folder)["status"] != "completed":
+        if not (folder / "summary.json").exists():
             continue
-        *bands, (whole, _) = band_reflection(folder)
+        m = measured(folder)
+        if m["status"] != "completed":
+            continue
+        *bands, (whole, _) = band_reflection(folder, m["entry"])
         cells = [f"{kr:.2f} ({share:.2f})" for kr, share in bands]
-        summary_kr = measured(folder)["entry"]["split"]["reflection_coefficient"]
+        summary_kr = m["entry"]["split"]["reflection_coefficient"]
         lines.append(f"| {name} | {' | '.join(cells)} | {whole:.2f} | {summary_kr:.2f} |")
     return [*lines, ""]
 
 
-def band_reflection(folder: Path) -> list[tuple[float, float]]:
+def band_reflection(folder: Path, entry: dict) -> list[tuple[float, float]]:
     """(Kr, share of the incident energy) per band of BANDS, then over all of them, for the
-    run kept in ``folder``."""
+    run kept in ``folder`` whose summary's array analysis is ``entry``."""
     import numpy as np
 
     from sphflume.case.io import validate_saved_case
@@ -153,9 +156,7 @@ def band_reflection(folder: Path) -> list[tuple[float, float]]:
     from sphflume.output.series import CsvSeries
 
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
-    case = validate_saved_case(summary["inputs"])
-    (entry,) = summary["wave_analysis"]
-    x = {gauge.name: gauge.x for gauge in case.gauges}
+    x = {gauge.name: gauge.x for gauge in validate_saved_case(summary["inputs"]).gauges}
     gauges = CsvSeries.load(folder / "gauges.csv")
     t = gauges.column("t")
     inside = (t >= entry["window"]["t_start_s"]) & (t <= entry["window"]["t_end_s"])
