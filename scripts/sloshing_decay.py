@@ -6,6 +6,11 @@ kd = 1.30) and starts with the linear-theory velocity of its first symmetric mod
 (from the velocity field's projection on the mode), the decay per period of a log-linear fit
 and the period against linear theory. A run at dx = 0.02 m takes half a minute on one thread.
 
+It also reports where the fluid has settled against the dynamic walls at the end (the lattice
+starts it 0.5 dx from each wall's surface and from the bed) and the period linear theory gives
+for the fluid's settled length and depth: how much of the period's error a fluid standing off
+the walls explains.
+
     python scripts/sloshing_decay.py --set numerics.kernel=quadratic --periods 3
 """
 
@@ -34,6 +39,28 @@ def parse_value(text: str):
         return text
 
 
+def settled_gaps(particles, dx: float, mode, length: float) -> tuple[float, float]:
+    """Mean gap (in dx) between the fluid's end particles and the end walls' surfaces (over the
+    rows below the surface's reach), and between the bed and the lowest particles (over the
+    columns away from the walls)."""
+    fluid = particles.kind == 0
+    x, z = particles.x[fluid], particles.z[fluid]
+    bed = mode.still_water_level - mode.depth
+    rows = np.floor((z - bed) / dx).astype(int)
+    below_reach = int((mode.depth - 3.0 * mode.amplitude) / dx) - 1  # whole rows only
+    ends = [(x[rows == r].min(), length - x[rows == r].max()) for r in range(below_reach)]
+    columns = np.floor(x / dx).astype(int)
+    inner = range(int(0.15 * length / dx), int(0.85 * length / dx))
+    lowest = [z[columns == c].min() for c in inner]
+    return float(np.mean(ends)) / dx, (float(np.mean(lowest)) - bed) / dx
+
+
+def period_scale(length: float, depth: float) -> float:
+    """Linear theory's period of the first mode of a tank, up to the factor 2 pi / sqrt(g)."""
+    k = 2.0 * math.pi / length
+    return 1.0 / math.sqrt(k * math.tanh(k * depth))
+
+
 def measure(dx: float, depth: float, amplitude: float, periods: float, overrides: dict) -> dict:
     wavelength = 2.0 * math.pi / wavenumber(PERIOD, DEPTH)
     setup = build_setup(validate_case(tank_case(dx, depth, wavelength, amplitude, overrides)))
@@ -52,6 +79,14 @@ def measure(dx: float, depth: float, amplitude: float, periods: float, overrides
         "period_theory": round(mode.period, 4),
         "amplitude_at_half_periods": [round(float(a), 4) for a in found[:, 1]],
     }
+    length = 2.0 * math.pi / mode.k
+    end_gap, bed_gap = settled_gaps(model.particles, dx, mode, length)
+    settled = period_scale(length - 2.0 * (end_gap - 0.5) * dx, mode.depth - (bed_gap - 0.5) * dx)
+    result.update(
+        end_gap_dx=round(end_gap, 2),
+        bed_gap_dx=round(bed_gap, 2),
+        period_error_from_settled_fluid=round(settled / period_scale(length, mode.depth) - 1.0, 4),
+    )
     if found.shape[0] >= 2:
         period = 2.0 * float(np.mean(np.diff(found[:, 0])))
         rate = np.polyfit(found[:, 0], np.log(found[:, 1]), 1)[0]
