@@ -48,10 +48,11 @@ def settled_gaps(particles, dx: float, mode, length: float) -> tuple[float, floa
     bed = mode.still_water_level - mode.depth
     rows = np.floor((z - bed) / dx).astype(int)
     below_reach = int((mode.depth - 3.0 * mode.amplitude) / dx) - 1  # whole rows only
-    ends = [(x[rows == r].min(), length - x[rows == r].max()) for r in range(below_reach)]
+    submerged = [r for r in np.unique(rows) if r < below_reach]
+    ends = [(x[rows == r].min(), length - x[rows == r].max()) for r in submerged]
     columns = np.floor(x / dx).astype(int)
-    inner = range(int(0.15 * length / dx), int(0.85 * length / dx))
-    lowest = [z[columns == c].min() for c in inner]
+    inner = (columns >= int(0.15 * length / dx)) & (columns < int(0.85 * length / dx))
+    lowest = [z[columns == c].min() for c in np.unique(columns[inner])]
     return float(np.mean(ends)) / dx, (float(np.mean(lowest)) - bed) / dx
 
 

@@ -1,0 +1,54 @@
+"""scripts/sloshing_decay.py: where the settled fluid stands, and linear theory's period."""
+
+import importlib.util
+import math
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+DX, LENGTH, DEPTH = 0.02, 1.94, 0.4
+
+
+@pytest.fixture(scope="module")
+def script():
+    sys.path.insert(0, str(SCRIPTS))
+    path = SCRIPTS / "sloshing_decay.py"
+    spec = importlib.util.spec_from_file_location("sloshing_decay", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    yield module
+    sys.path.remove(str(SCRIPTS))
+
+
+def tank_fluid(end_gap: float, bed_gap: float):
+    """A fluid lattice of spacing DX in the tank, its outer particles ``end_gap`` dx from the end
+    walls and ``bed_gap`` dx above the bed (the lattice's own is 0.5 and 0.5)."""
+    columns = round(LENGTH / DX) - round(2.0 * (end_gap - 0.5))
+    rows = round(DEPTH / DX) - round(bed_gap - 0.5)
+    x, z = np.meshgrid(end_gap * DX + DX * np.arange(columns), bed_gap * DX + DX * np.arange(rows))
+    return SimpleNamespace(x=x.ravel(), z=z.ravel(), kind=np.zeros(x.size, dtype=int))
+
+
+MODE = SimpleNamespace(still_water_level=DEPTH, depth=DEPTH, amplitude=0.03)
+
+
+def test_the_lattice_stands_half_a_spacing_off_the_walls_and_bed(script):
+    assert script.settled_gaps(tank_fluid(0.5, 0.5), DX, MODE, LENGTH) == pytest.approx((0.5, 0.5))
+
+
+def test_a_fluid_held_off_the_walls_shows_its_gaps(script):
+    assert script.settled_gaps(tank_fluid(1.5, 1.5), DX, MODE, LENGTH) == pytest.approx((1.5, 1.5))
+
+
+def test_the_period_scale_is_linear_theorys(script):
+    deep, shallow = 100.0, 0.001  # T ~ sqrt(L) in deep water, ~ L in shallow water
+    assert script.period_scale(2.0, deep) / script.period_scale(1.0, deep) == pytest.approx(
+        math.sqrt(2.0), rel=1e-9
+    )
+    assert script.period_scale(2.0, shallow) / script.period_scale(1.0, shallow) == pytest.approx(
+        2.0, rel=1e-4
+    )
