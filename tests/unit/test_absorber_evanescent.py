@@ -1,26 +1,19 @@
 """scripts/absorber_evanescent.py: the piston's eigenfunction expansion against closed forms."""
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+from tests.script_modules import script_module
+
 DEPTH = 0.4
 
 
 @pytest.fixture(scope="module")
 def script():
-    sys.path.insert(0, str(SCRIPTS))
-    path = SCRIPTS / "absorber_evanescent.py"
-    spec = importlib.util.spec_from_file_location("absorber_evanescent", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    yield module
-    sys.path.remove(str(SCRIPTS))
+    with script_module("absorber_evanescent") as module:
+        yield module
 
 
 @pytest.mark.parametrize("period", [0.8, 1.2, 2.0])

@@ -3,24 +3,18 @@ incident sea, q, Q*, Pov and EurOtop side by side, and a row for each run not ma
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "irregular_overtopping.py"
+from tests.script_modules import script_module
 
 
 @pytest.fixture(scope="module")
 def script():
-    spec = importlib.util.spec_from_file_location("irregular_overtopping", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with script_module("irregular_overtopping") as module:
+        yield module
 
 
 def _summary(status: str = "completed") -> dict:

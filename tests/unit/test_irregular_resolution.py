@@ -3,27 +3,21 @@ at the gauges with a known loss and a known reflection, it returns them band by 
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "irregular_resolution.py"
+from tests.script_modules import script_module
+
 AMPLITUDE_RATIO, REFLECTION = 0.8, 0.6
 
 
 @pytest.fixture(scope="module")
 def script():
-    spec = importlib.util.spec_from_file_location("irregular_resolution", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with script_module("irregular_resolution") as module:
+        yield module
 
 
 def test_lossless_sea_is_the_paddle_sea_delayed_behind_its_fronts(script):

@@ -3,27 +3,22 @@ page written from a fake batch folder."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
-import sys
 from pathlib import Path
 
 import matplotlib.image
 import pytest
 
 from sphflume import batch
+from tests.script_modules import script_module
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "saville_convergence.py"
 
 
 @pytest.fixture(scope="module")
 def study():
-    spec = importlib.util.spec_from_file_location("saville_convergence", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # dataclasses look their module up while it loads
-    spec.loader.exec_module(module)
-    yield module
-    del sys.modules[spec.name]
+    with script_module("saville_convergence") as module:
+        yield module
 
 
 def row(case, dx, q, *, reference=None, status="completed", message="", wall=None):

@@ -1,27 +1,20 @@
 """scripts/sloshing_decay.py: where the settled fluid stands, and linear theory's period."""
 
-import importlib.util
 import math
-import sys
-from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+from tests.script_modules import script_module
+
 DX, LENGTH, DEPTH = 0.02, 1.94, 0.4
 
 
 @pytest.fixture(scope="module")
 def script():
-    sys.path.insert(0, str(SCRIPTS))
-    path = SCRIPTS / "sloshing_decay.py"
-    spec = importlib.util.spec_from_file_location("sloshing_decay", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    yield module
-    sys.path.remove(str(SCRIPTS))
+    with script_module("sloshing_decay") as module:
+        yield module
 
 
 def tank_fluid(end_gap: float, bed_gap: float):

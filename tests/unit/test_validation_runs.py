@@ -3,24 +3,21 @@ session stopped it, and starts afresh otherwise."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import sys
 from pathlib import Path
 
 import pytest
 
+from tests.script_modules import script_module
+
 SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
 
 
 @pytest.fixture(scope="module")
 def runs():
-    sys.path.insert(0, str(SCRIPTS))
-    spec = importlib.util.spec_from_file_location("validation_runs", SCRIPTS / "validation_runs.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    yield module
-    sys.path.remove(str(SCRIPTS))
+    with script_module("validation_runs") as module:
+        yield module
 
 
 def _summary(folder: Path, status: str) -> None:
