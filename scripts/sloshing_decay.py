@@ -26,7 +26,13 @@ import numpy as np
 
 from sphflume.build import build_setup
 from sphflume.case.io import validate_case
-from sphflume.studies.standing_wave import peaks, run_standing_wave, tank_case
+from sphflume.studies.standing_wave import (
+    FLUID,
+    mode_frequency,
+    peaks,
+    run_standing_wave,
+    tank_case,
+)
 from sphflume.wavemaker import wavenumber
 
 DEPTH, PERIOD = 0.4, 1.2
@@ -43,7 +49,7 @@ def settled_gaps(particles, dx: float, mode, length: float) -> tuple[float, floa
     """Mean gap (in dx) between the fluid's end particles and the end walls' surfaces (over the
     rows below the surface's reach), and between the bed and the lowest particles (over the
     columns away from the walls)."""
-    fluid = particles.kind == 0
+    fluid = particles.kind == FLUID
     x, z = particles.x[fluid], particles.z[fluid]
     bed = mode.still_water_level - mode.depth
     rows = np.floor((z - bed) / dx).astype(int)
@@ -54,12 +60,6 @@ def settled_gaps(particles, dx: float, mode, length: float) -> tuple[float, floa
     inner = (columns >= int(0.15 * length / dx)) & (columns < int(0.85 * length / dx))
     lowest = [z[columns == c].min() for c in np.unique(columns[inner])]
     return float(np.mean(ends)) / dx, (float(np.mean(lowest)) - bed) / dx
-
-
-def period_scale(length: float, depth: float) -> float:
-    """Linear theory's period of the first mode of a tank, up to the factor 2 pi / sqrt(g)."""
-    k = 2.0 * math.pi / length
-    return 1.0 / math.sqrt(k * math.tanh(k * depth))
 
 
 def measure(dx: float, depth: float, amplitude: float, periods: float, overrides: dict) -> dict:
@@ -82,11 +82,12 @@ def measure(dx: float, depth: float, amplitude: float, periods: float, overrides
     }
     length = 2.0 * math.pi / mode.k
     end_gap, bed_gap = settled_gaps(model.particles, dx, mode, length)
-    settled = period_scale(length - 2.0 * (end_gap - 0.5) * dx, mode.depth - (bed_gap - 0.5) * dx)
+    settled_length = length - 2.0 * (end_gap - 0.5) * dx
+    settled = mode_frequency(settled_length, mode.depth - (bed_gap - 0.5) * dx, setup.g)
     result.update(
         end_gap_dx=round(end_gap, 2),
         bed_gap_dx=round(bed_gap, 2),
-        period_error_from_settled_fluid=round(settled / period_scale(length, mode.depth) - 1.0, 4),
+        period_error_from_settled_fluid=round(mode.omega / settled - 1.0, 4),
     )
     if found.shape[0] >= 2:
         period = 2.0 * float(np.mean(np.diff(found[:, 0])))

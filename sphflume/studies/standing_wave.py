@@ -98,9 +98,17 @@ def tank_mode(setup: Setup, amplitude: float) -> StandingWave:
     bed = setup.profile.bed
     length = float(bed[-1, 0] - bed[0, 0])
     depth = setup.profile.still_water_level - float(bed[0, 1])
+    omega = mode_frequency(length, depth, setup.g)
+    return StandingWave(
+        amplitude, 2.0 * math.pi / length, depth, omega, setup.profile.still_water_level
+    )
+
+
+def mode_frequency(length: float, depth: float, g: float) -> float:
+    """Linear theory's angular frequency (1/s) of the first symmetric mode of a tank of this
+    length and depth: w^2 = g k tanh(kd), k = 2 pi / length."""
     k = 2.0 * math.pi / length
-    omega = math.sqrt(setup.g * k * math.tanh(k * depth))
-    return StandingWave(amplitude, k, depth, omega, setup.profile.still_water_level)
+    return math.sqrt(g * k * math.tanh(k * depth))
 
 
 def peaks(times: np.ndarray, values: np.ndarray, half_period: float) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""scripts/sloshing_decay.py: where the settled fluid stands, and linear theory's period."""
+"""scripts/sloshing_decay.py: where the settled fluid stands; the tank mode's frequency."""
 
 import math
 from types import SimpleNamespace
@@ -6,6 +6,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from sphflume.studies.standing_wave import mode_frequency
 from tests.script_modules import script_module
 
 DX, LENGTH, DEPTH = 0.02, 1.94, 0.4
@@ -37,11 +38,11 @@ def test_a_fluid_held_off_the_walls_shows_its_gaps(script):
     assert script.settled_gaps(tank_fluid(1.5, 1.5), DX, MODE, LENGTH) == pytest.approx((1.5, 1.5))
 
 
-def test_the_period_scale_is_linear_theorys(script):
+def test_the_tanks_mode_frequency_is_linear_theorys():
     deep, shallow = 100.0, 0.001  # T ~ sqrt(L) in deep water, ~ L in shallow water
-    assert script.period_scale(2.0, deep) / script.period_scale(1.0, deep) == pytest.approx(
+    assert mode_frequency(1.0, deep, 9.81) / mode_frequency(2.0, deep, 9.81) == pytest.approx(
         math.sqrt(2.0), rel=1e-9
     )
-    assert script.period_scale(2.0, shallow) / script.period_scale(1.0, shallow) == pytest.approx(
+    assert mode_frequency(1.0, shallow, 9.81) / mode_frequency(2.0, shallow, 9.81) == pytest.approx(
         2.0, rel=1e-4
     )
