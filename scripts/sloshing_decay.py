@@ -1,10 +1,11 @@
 """Numerical damping of a standing wave in a closed tank: a cheap stand-in for the flat flume.
 
 The tank is one wavelength of the flat flume's wave long (d = 0.4 m, T = 1.2 s, L = 1.94 m,
-kd = 1.30) and starts with the linear-theory velocity of its first symmetric mode (see
-:mod:`sphflume.studies.standing_wave`). Reports the mode's amplitude at each half period
-(from the velocity field's projection on the mode), the decay per period of a log-linear fit
-and the period against linear theory. A run at dx = 0.02 m takes half a minute on one thread.
+kd = 1.30; ``--wave-period`` makes it another's, ``--wavelengths`` several) and starts with the
+linear-theory velocity of its standing mode (see :mod:`sphflume.studies.standing_wave`).
+Reports the mode's amplitude at each half period (from the velocity field's projection on the
+mode), the decay per period of a log-linear fit and the period against linear theory. A run at
+dx = 0.02 m takes half a minute on one thread.
 
 It also reports where the fluid has settled against the dynamic walls at the end (the lattice
 starts it 0.5 dx from each wall's surface and from the bed) and the period linear theory gives
@@ -62,11 +63,22 @@ def settled_gaps(particles, dx: float, mode, length: float) -> tuple[float, floa
     return float(np.mean(ends)) / dx, (float(np.mean(lowest)) - bed) / dx
 
 
-def measure(dx: float, depth: float, amplitude: float, periods: float, overrides: dict) -> dict:
-    wavelength = 2.0 * math.pi / wavenumber(PERIOD, DEPTH)
-    setup = build_setup(validate_case(tank_case(dx, depth, wavelength, amplitude, overrides)))
+def measure(
+    dx: float,
+    depth: float,
+    amplitude: float,
+    periods: float,
+    overrides: dict,
+    wave_period: float = PERIOD,
+    wavelengths: int = 1,
+) -> dict:
+    wavelength = 2.0 * math.pi / wavenumber(wave_period, depth)
+    case = tank_case(dx, depth, wavelength, amplitude, overrides, wavelengths)
+    setup = build_setup(validate_case(case))
     started = time.perf_counter()
-    mode, times, modal, model = run_standing_wave(setup, amplitude, periods)
+    mode, times, modal, model = run_standing_wave(
+        setup, amplitude, periods, wavelengths=wavelengths
+    )
     wall = time.perf_counter() - started
     found = peaks(times, modal, 0.5 * mode.period)
     result = {
@@ -80,10 +92,12 @@ def measure(dx: float, depth: float, amplitude: float, periods: float, overrides
         "period_theory": round(mode.period, 4),
         "amplitude_at_half_periods": [round(float(a), 4) for a in found[:, 1]],
     }
-    length = 2.0 * math.pi / mode.k
+    length = wavelengths * 2.0 * math.pi / mode.k
+    result.update(tank_length=round(length, 4), wavelengths=wavelengths)
     end_gap, bed_gap = settled_gaps(model.particles, dx, mode, length)
     settled_length = length - 2.0 * (end_gap - 0.5) * dx
-    settled = mode_frequency(settled_length, mode.depth - (bed_gap - 0.5) * dx, setup.g)
+    settled_depth = mode.depth - (bed_gap - 0.5) * dx
+    settled = mode_frequency(settled_length / wavelengths, settled_depth, setup.g)
     result.update(
         end_gap_dx=round(end_gap, 2),
         bed_gap_dx=round(bed_gap, 2),
@@ -105,6 +119,12 @@ def main() -> None:
     parser.add_argument("--dx", type=float, default=0.02)
     parser.add_argument("--depth", type=float, default=DEPTH)
     parser.add_argument("--amplitude", type=float, default=0.03)
+    parser.add_argument(
+        "--wave-period", type=float, default=PERIOD, help="the tank is one wavelength of it long"
+    )
+    parser.add_argument(
+        "--wavelengths", type=int, default=1, help="whole wavelengths of the mode in the tank"
+    )
     parser.add_argument("--periods", type=float, default=3.0)
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     parser.add_argument("--threads", type=int, default=1)
@@ -114,7 +134,19 @@ def main() -> None:
     for item in args.set:
         key, _, value = item.partition("=")
         overrides[key] = parse_value(value)
-    print(json.dumps(measure(args.dx, args.depth, args.amplitude, args.periods, overrides)))
+    print(
+        json.dumps(
+            measure(
+                args.dx,
+                args.depth,
+                args.amplitude,
+                args.periods,
+                overrides,
+                args.wave_period,
+                args.wavelengths,
+            )
+        )
+    )
 
 
 if __name__ == "__main__":

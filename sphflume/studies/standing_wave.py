@@ -2,7 +2,9 @@
 
 The tank is a whole number of particle spacings long (a lattice that does not fit leaves a gap at
 the end wall, and the strip of water next to it slumps into it). Its first symmetric mode,
-eta = a cos(kx) sin(wt) with k = 2 pi / length and w^2 = g k tanh(kd), starts at t = 0, the
+eta = a cos(kx) sin(wt) with k = 2 pi / length and w^2 = g k tanh(kd) (or the mode of n whole
+wavelengths, k = 2 pi n / length, which has the same two walls per n wavelengths of water),
+starts at t = 0, the
 instant the surface is flat: the density is the hydrostatic one the model starts with, and the
 velocity is linear theory's (z from still water, bed at z = -d)
 
@@ -69,11 +71,17 @@ class StandingWave:
 
 
 def tank_case(
-    dx: float, depth: float, wavelength: float, amplitude: float, overrides: dict[str, Any]
+    dx: float,
+    depth: float,
+    wavelength: float,
+    amplitude: float,
+    overrides: dict[str, Any],
+    wavelengths: int = 1,
 ) -> dict[str, Any]:
-    """A closed tank about one wavelength long (a whole number of spacings), as case data with
-    the default physics; ``overrides`` maps dotted keys to values (``numerics.kernel``...)."""
-    length = round(wavelength / dx) * dx
+    """A closed tank about ``wavelengths`` wavelengths long (a whole number of spacings), as
+    case data with the default physics; ``overrides`` maps dotted keys to values
+    (``numerics.kernel``...)."""
+    length = round(wavelengths * wavelength / dx) * dx
     case: dict[str, Any] = {
         "case": {"name": "standing_wave", "description": "standing-wave damping in a tank"},
         "flume": {
@@ -93,21 +101,23 @@ def tank_case(
     return case
 
 
-def tank_mode(setup: Setup, amplitude: float) -> StandingWave:
-    """The first symmetric mode (one wavelength) of the tank of ``setup``."""
+def tank_mode(setup: Setup, amplitude: float, wavelengths: int = 1) -> StandingWave:
+    """The symmetric mode of ``wavelengths`` whole wavelengths (1: the first) of the tank of
+    ``setup``."""
     bed = setup.profile.bed
-    length = float(bed[-1, 0] - bed[0, 0])
+    wavelength = float(bed[-1, 0] - bed[0, 0]) / wavelengths
     depth = setup.profile.still_water_level - float(bed[0, 1])
-    omega = mode_frequency(length, depth, setup.g)
+    omega = mode_frequency(wavelength, depth, setup.g)
     return StandingWave(
-        amplitude, 2.0 * math.pi / length, depth, omega, setup.profile.still_water_level
+        amplitude, 2.0 * math.pi / wavelength, depth, omega, setup.profile.still_water_level
     )
 
 
-def mode_frequency(length: float, depth: float, g: float) -> float:
-    """Linear theory's angular frequency (1/s) of the first symmetric mode of a tank of this
-    length and depth: w^2 = g k tanh(kd), k = 2 pi / length."""
-    k = 2.0 * math.pi / length
+def mode_frequency(wavelength: float, depth: float, g: float) -> float:
+    """Linear theory's angular frequency (1/s) of a standing wave of this wavelength in water
+    of this depth (the first symmetric mode of a tank one wavelength long): w^2 = g k tanh(kd),
+    k = 2 pi / wavelength."""
+    k = 2.0 * math.pi / wavelength
     return math.sqrt(g * k * math.tanh(k * depth))
 
 
@@ -132,7 +142,11 @@ def peaks(times: np.ndarray, values: np.ndarray, half_period: float) -> np.ndarr
 
 
 def run_standing_wave(
-    setup: Setup, amplitude: float, periods: float, sample_interval: float = 0.005
+    setup: Setup,
+    amplitude: float,
+    periods: float,
+    sample_interval: float = 0.005,
+    wavelengths: int = 1,
 ) -> tuple[StandingWave, np.ndarray, np.ndarray, Model]:
     """Start the mode in the tank of ``setup`` and step the model for ``periods`` periods.
 
@@ -140,7 +154,7 @@ def run_standing_wave(
     final particles). Steps are shortened to land on the sample times.
     """
     model = make_model(setup)
-    mode = tank_mode(setup, amplitude)
+    mode = tank_mode(setup, amplitude, wavelengths)
     mode.start(model.particles)
     duration = periods * mode.period
     times, modal = [], []

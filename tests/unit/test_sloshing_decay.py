@@ -1,4 +1,5 @@
-"""scripts/sloshing_decay.py: where the settled fluid stands; the tank mode's frequency."""
+"""scripts/sloshing_decay.py: where the settled fluid stands; the tank mode's frequency, also of a
+tank several wavelengths long."""
 
 import math
 from types import SimpleNamespace
@@ -6,7 +7,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sphflume.studies.standing_wave import mode_frequency
+from sphflume.build import build_setup
+from sphflume.case.io import validate_case
+from sphflume.studies.standing_wave import mode_frequency, tank_case, tank_mode
 from tests.script_modules import script_module
 
 DX, LENGTH, DEPTH = 0.02, 1.94, 0.4
@@ -46,3 +49,16 @@ def test_the_tanks_mode_frequency_is_linear_theorys():
     assert mode_frequency(1.0, shallow, 9.81) / mode_frequency(2.0, shallow, 9.81) == pytest.approx(
         2.0, rel=1e-4
     )
+
+
+def test_a_tank_of_two_wavelengths_holds_the_mode_of_half_its_length():
+    case = tank_case(DX, DEPTH, 1.0, 0.01, {}, wavelengths=2)
+    setup = build_setup(validate_case(case))
+    mode = tank_mode(setup, 0.01, wavelengths=2)
+    assert case["flume"]["shape"]["points"][1][0] == pytest.approx(2.0)
+    assert mode.k == pytest.approx(2.0 * math.pi)
+    assert mode.omega == pytest.approx(mode_frequency(1.0, DEPTH, setup.g))
+    # no flow through either end wall
+    for wall in (0.0, 2.0):
+        u, _ = mode.shape(np.array([wall]), np.array([0.5 * DEPTH]))
+        assert abs(u[0]) < 1e-9
