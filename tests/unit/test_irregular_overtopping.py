@@ -84,3 +84,13 @@ def test_page_says_where_an_interrupted_run_stopped(script, tmp_path, monkeypatc
     assert "interrupted at t = 120.0 s" in row
     (header,) = [line for line in text.splitlines() if line.startswith("| run |")]
     assert row.count("|") == header.count("|")
+
+
+def test_the_committed_page_has_each_kept_runs_row(script):
+    """A kept run's row on the committed page is what its kept summary gives (the page and the
+    kept series cannot drift apart)."""
+    committed = script.PAGE.read_text(encoding="utf-8").splitlines()
+    kept = [name for name in script.RUNS if script.completed(script.KEPT / name)]
+    assert kept, "no kept run: the page shows nothing measured"
+    for name in kept:
+        assert script.run_row(name, script.KEPT / name) in committed
