@@ -15,7 +15,9 @@ approach), side by side.
 
 writes docs/validation/irregular_overtopping.md; each completed run's summary, record and
 gauge and overtopping series are kept in docs/validation/irregular_overtopping_runs (in git).
-A run stopped with the session goes on from its checkpoint when the script is run again.
+A run stopped with the session goes on from its checkpoint when the script is run again (while
+runs/ lasts); its summary and series are kept too, and its row shows what it measured over its
+window and where it stopped.
 """
 
 from __future__ import annotations
@@ -27,7 +29,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import completed, page_header, run_and_keep, run_named_then_write  # noqa: E402
+from validation_runs import (  # noqa: E402
+    completed,
+    keep_files,
+    page_header,
+    run_and_keep,
+    run_named_then_write,
+)
 
 OUT = ROOT / "runs" / "irregular_overtopping"
 PAGE = ROOT / "docs" / "validation" / "irregular_overtopping.md"
@@ -41,11 +49,20 @@ TOE = "toe"
 
 
 def run(name: str, threads: int) -> str:
-    return run_and_keep(RUNS[name], name, [], threads, (OUT, KEPT), KEPT_FILES, ROOT)
+    line = run_and_keep(RUNS[name], name, [], threads, (OUT, KEPT), KEPT_FILES, ROOT)
+    if (OUT / name / "summary.json").exists() and not completed(OUT / name):
+        # a sea stopped with the session: what it measured so far outlives runs/ (the page
+        # says where it stopped); its checkpoint does not, so a fresh checkout starts it anew
+        keep_files(OUT / name, KEPT / name, KEPT_FILES)
+    return line
 
 
 def folder(name: str) -> Path:
-    return KEPT / name if completed(KEPT / name) else OUT / name
+    """Where a run's results are: kept once complete; else the run going on in runs/, else
+    what a stopped run left kept (a session may end before a long sea does)."""
+    if completed(KEPT / name) or not (OUT / name / "summary.json").exists():
+        return KEPT / name
+    return OUT / name
 
 
 def measured(summary: dict) -> dict:
@@ -80,14 +97,17 @@ def run_row(name: str, path: Path) -> str:
         f"{summary['simulated_time_s']:.0f} | {summary['wall_time_s']:,.0f} | "
         f"{record.get('cpu', 'CPU not recorded')}, {record['commit']} |"
     )
+    stopped = ""
     if summary["status"] != "completed":
         stopped = f"{summary['status']} at t = {summary['simulated_time_s']:.1f} s"
-        return f"{cost} {stopped} |" + " |" * 9
+        if summary.get("overtopping", {}).get("q_star") is None:
+            return f"{cost} {stopped} |" + " |" * 9
+        stopped = f" ({stopped})"
     m = measured(summary)
     ratio = m["q_star"] / m["eurotop"] if m["q_star"] is not None and m["eurotop"] else None
     window = m["window"]
     return (
-        f"{cost} {window['t_start_s']:.0f}-{window['t_end_s']:.0f} | {m['waves']} | "
+        f"{cost} {window['t_start_s']:.0f}-{window['t_end_s']:.0f}{stopped} | {m['waves']} | "
         f"{m['hm0']:.3f} ({m['hm0'] / m['target_hm0'] - 1:+.0%}) | {m['tm_minus_1_0']:.2f} | "
         f"{_g(m['reflection'], 2)} | {_g(m['q'], 3)} | {_g(m['q_star'], 3)} | "
         f"{_g(m['pov'], 2)} | {_g(m['eurotop'], 3)} | {_g(ratio, 2)} |"

@@ -78,10 +78,30 @@ def test_page_sets_q_star_beside_eurotop_from_the_incident_sea_at_the_toe(
 def test_page_says_where_an_interrupted_run_stopped(script, tmp_path, monkeypatch):
     monkeypatch.setattr(script, "KEPT", tmp_path / "kept")
     monkeypatch.setattr(script, "OUT", tmp_path / "out")
-    _write(tmp_path / "out" / "lnec", _summary("interrupted"))
+    early = _summary("interrupted")
+    early["overtopping"]["q_star"] = None  # nothing measured yet
+    _write(tmp_path / "out" / "lnec", early)
     text = script.page()
     (row,) = [line for line in text.splitlines() if line.startswith("| lnec |")]
     assert "interrupted at t = 120.0 s" in row
+    assert "0.800" not in row
+    (header,) = [line for line in text.splitlines() if line.startswith("| run |")]
+    assert row.count("|") == header.count("|")
+
+
+def test_a_run_stopped_after_its_waves_shows_them_and_where_it_stopped(
+    script, tmp_path, monkeypatch
+):
+    """A sea stopped with the session, its files kept: the page shows what it measured over
+    its window, and that it was stopped, also in a checkout without runs/."""
+    monkeypatch.setattr(script, "KEPT", tmp_path / "kept")
+    monkeypatch.setattr(script, "OUT", tmp_path / "out")
+    _write(tmp_path / "kept" / "lnec", _summary("interrupted"))
+    text = script.page()
+    (row,) = [line for line in text.splitlines() if line.startswith("| lnec |")]
+    cells = [cell.strip() for cell in row.strip("|").split("|")]
+    assert cells[6] == "20-460 (interrupted at t = 120.0 s)"
+    assert cells[8:10] == ["0.800 (-20%)", "4.30"]
     (header,) = [line for line in text.splitlines() if line.startswith("| run |")]
     assert row.count("|") == header.count("|")
 
@@ -90,7 +110,7 @@ def test_the_committed_page_has_each_kept_runs_row(script):
     """A kept run's row on the committed page is what its kept summary gives (the page and the
     kept series cannot drift apart)."""
     committed = script.PAGE.read_text(encoding="utf-8").splitlines()
-    kept = [name for name in script.RUNS if script.completed(script.KEPT / name)]
+    kept = [name for name in script.RUNS if (script.KEPT / name / "summary.json").exists()]
     assert kept, "no kept run: the page shows nothing measured"
     for name in kept:
         assert script.run_row(name, script.KEPT / name) in committed
