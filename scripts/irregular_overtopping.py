@@ -29,13 +29,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import (  # noqa: E402
-    completed,
-    keep_files,
-    page_header,
-    run_and_keep,
-    run_named_then_write,
-)
+from validation_runs import completed, page_header, run_and_keep, run_named_then_write  # noqa: E402
 
 OUT = ROOT / "runs" / "irregular_overtopping"
 PAGE = ROOT / "docs" / "validation" / "irregular_overtopping.md"
@@ -49,12 +43,11 @@ TOE = "toe"
 
 
 def run(name: str, threads: int) -> str:
-    line = run_and_keep(RUNS[name], name, [], threads, (OUT, KEPT), KEPT_FILES, ROOT)
-    if (OUT / name / "summary.json").exists() and not completed(OUT / name):
-        # a sea stopped with the session: what it measured so far outlives runs/ (the page
-        # says where it stopped); its checkpoint does not, so a fresh checkout starts it anew
-        keep_files(OUT / name, KEPT / name, KEPT_FILES)
-    return line
+    # a sea may take longer than a session: keep what a stopped one measured (the page says
+    # where it stopped)
+    return run_and_keep(
+        RUNS[name], name, [], threads, (OUT, KEPT), KEPT_FILES, ROOT, keep_stopped=True
+    )
 
 
 def folder(name: str) -> Path:

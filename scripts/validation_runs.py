@@ -199,11 +199,13 @@ def run_and_keep(
     folders: tuple[Path, Path],
     kept_files: Iterable[str],
     root: Path,
+    keep_stopped: bool = False,
 ) -> str:
     """Run ``case`` with ``overrides`` as ``name`` into ``folders[0] / name`` (recorded, see
     :func:`run_recorded`) and keep ``kept_files`` of it in ``folders[1] / name`` once it is
-    complete; a run kept already is not run again, an interrupted one goes on from its
-    checkpoint (:func:`resumes`). Returns a line for the console."""
+    complete (with ``keep_stopped`` also when it stopped early: what it measured then outlives
+    runs/, its checkpoint does not); a run kept complete is not run again, an interrupted one
+    goes on from its checkpoint (:func:`resumes`). Returns a line for the console."""
     import sys
 
     out_root, kept_root = folders
@@ -217,7 +219,7 @@ def run_and_keep(
         command += ["--set", value]
     log = out_root / f"{name}{'.resumed' if resumed else ''}.log"
     code = run_recorded(command, out, log, root, keep_record=resumed)
-    if completed(out):
+    if completed(out) or (keep_stopped and (out / "summary.json").exists()):
         keep_files(out, kept_root / name, kept_files)
     return f"{name}: exit {code}"
 

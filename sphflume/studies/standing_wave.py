@@ -4,9 +4,8 @@ The tank is a whole number of particle spacings long (a lattice that does not fi
 the end wall, and the strip of water next to it slumps into it). Its first symmetric mode,
 eta = a cos(kx) sin(wt) with k = 2 pi / length and w^2 = g k tanh(kd) (or the mode of n whole
 wavelengths, k = 2 pi n / length, which has the same two walls per n wavelengths of water),
-starts at t = 0, the
-instant the surface is flat: the density is the hydrostatic one the model starts with, and the
-velocity is linear theory's (z from still water, bed at z = -d)
+starts at t = 0, the instant the surface is flat: the density is the hydrostatic one the model
+starts with, and the velocity is linear theory's (z from still water, bed at z = -d)
 
     u = -a w cosh(k(z + d)) / sinh(kd) sin(kx),   w_z = a w sinh(k(z + d)) / sinh(kd) cos(kx).
 
