@@ -125,7 +125,8 @@ def run_recorded(
     """Run ``python -m sphflume run ...`` into ``out``, its output into ``log``, after writing
     ``out/script_run.json`` (the commit, CPU and command the page shows beside the run). With
     ``keep_record`` (a resumed run) the record it started with stays, and gains the commit,
-    CPU and command of each resumption."""
+    CPU and command of each resumption; a resumption that ``sphflume run`` refused (exit
+    :data:`REFUSED`: nothing ran) leaves the record as it was."""
     import json
 
     from bench import machine
@@ -136,12 +137,24 @@ def run_recorded(
     path = out / "script_run.json"
     info = machine(RESULTS)
     now = {"commit": info["commit"], "cpu": info["cpu"], "command": " ".join(command[2:])}
-    if keep_record and path.exists():
-        record = json.loads(path.read_text(encoding="utf-8"))
+    before = path.read_text(encoding="utf-8") if keep_record and path.exists() else None
+    if before is not None:
+        record = json.loads(before)
         record.setdefault("resumed", []).append(now)
     else:
         record = now
     path.write_text(json.dumps(record, indent=1), encoding="utf-8")
+    code = _run_logged(command, log, root)
+    if code == REFUSED and before is not None:
+        path.write_text(before, encoding="utf-8")
+    return code
+
+
+# `sphflume run`'s exit status for input it refuses (a case, or a checkpoint of another case)
+REFUSED = 2
+
+
+def _run_logged(command: list[str], log: Path, root: Path) -> int:
     with log.open("w") as stream:
         with _LOCK:
             if _STOPPED.is_set():
@@ -219,9 +232,16 @@ def run_and_keep(
         command += ["--set", value]
     log = out_root / f"{name}{'.resumed' if resumed else ''}.log"
     code = run_recorded(command, out, log, root, keep_record=resumed)
+    if code == REFUSED:  # nothing ran: what out holds was kept (or not) when it ran
+        return f"{name}: refused, {_last_error(log)} (see {log.relative_to(root)})"
     if completed(out) or (keep_stopped and (out / "summary.json").exists()):
         keep_files(out, kept_root / name, kept_files)
     return f"{name}: exit {code}"
+
+
+def _last_error(log: Path) -> str:
+    errors = [line for line in log.read_text(encoding="utf-8").splitlines() if "error" in line]
+    return errors[-1].strip() if errors else "no error in its log"
 
 
 def keep_files(out: Path, target: Path, names: Iterable[str]) -> None:

@@ -58,6 +58,37 @@ def test_run_and_keep_resumes_or_overwrites(runs, tmp_path, monkeypatch):
     assert (log, kept) == ("wall.resumed.log", True)
 
 
+def test_a_refused_resumption_leaves_the_record_and_the_kept_files_as_they_were(
+    runs, tmp_path, monkeypatch
+):
+    """A resumption ``sphflume run`` refuses (exit 2: the case changed since the checkpoint)
+    ran nothing: the record gains no resumption, and the stopped run's files are not kept
+    again under it."""
+    out_root, kept_root = tmp_path / "out", tmp_path / "kept"
+    out = out_root / "sea"
+    out.mkdir(parents=True)
+    (out / "checkpoint.h5").write_bytes(b"")
+    _summary(out, "interrupted")
+    record = json.dumps({"commit": "abc1234", "cpu": "CPU", "command": "sphflume run"})
+    (out / "script_run.json").write_text(record, encoding="utf-8")
+    refuse = "import sys; print('error: cannot resume: the case differs'); sys.exit(2)"
+
+    def refused(command, log, root):
+        import subprocess
+
+        with log.open("w") as stream:
+            return subprocess.call([sys.executable, "-c", refuse], stdout=stream)
+
+    monkeypatch.setattr(runs, "_run_logged", refused)
+    line = runs.run_and_keep(
+        "case.toml", "sea", [], 1, (out_root, kept_root), ("summary.json",), tmp_path,
+        keep_stopped=True,
+    )  # fmt: skip
+    assert line.startswith("sea: refused, error: cannot resume: the case differs"), line
+    assert (out / "script_run.json").read_text(encoding="utf-8") == record
+    assert not (kept_root / "sea").exists()
+
+
 # a stand-in for `sphflume run`: marks that it started, and on SIGINT that it stopped (as a
 # run checkpoints), exit 130
 _RUN = """
