@@ -19,6 +19,7 @@ from sphflume.case.schema import (
     IRREGULAR_WAVEMAKERS,
     Case,
     DynamicWalls,
+    ModifiedDynamicWalls,
     NoWavemaker,
     SeriesPistonWavemaker,
 )
@@ -147,6 +148,9 @@ def build_setup(case: Case, source: str = "<case>") -> Setup:
         paddle_travel=travel,
         wall_layers=_wall_layers(case, h, dx),
         wall_set_back=_wall_set_back(case, dx),
+        # a wall whose density is the fluid's has no density of its own to stop water
+        # squeezing through a gap in its corners
+        fill_corners=isinstance(case.walls, ModifiedDynamicWalls),
     )
     if lattice.count["fluid"] == 0:
         raise CaseError(
@@ -484,12 +488,16 @@ def _wall_set_back(case: Case, dx: float) -> float:
     """Dynamic wall particles sit dx/2 behind the solid surface, so the lattice runs on
     unbroken through the wall (fluid-wall spacing = fluid-fluid spacing) and a fluid at rest
     starts in equilibrium. Repulsive wall particles sit on the surface (SPHysics)."""
-    return 0.5 * dx if isinstance(case.walls, DynamicWalls) else 0.0
+    return 0.5 * dx if isinstance(case.walls, WALL_PARTICLE_LAYERS) else 0.0
+
+
+# the wall models of layers of wall particles taking part in the fluid's sums
+WALL_PARTICLE_LAYERS = (DynamicWalls, ModifiedDynamicWalls)
 
 
 def _wall_layers(case: Case, h: float, dx: float) -> int:
     walls = case.walls
-    if isinstance(walls, DynamicWalls):
+    if isinstance(walls, WALL_PARTICLE_LAYERS):
         return walls.layers or math.ceil(2.0 * h / dx - 1e-9)
     return 1
 
@@ -513,6 +521,8 @@ def make_physics(setup: Setup) -> Physics:
         # a dry wall's way back to rho0 takes a sound crossing of the kernel support, 2h / c0:
         # at most a tenth of it per step (dt <= CFL h / c0, CFL <= 0.2 here: stable, no overshoot)
         walls: Any = wall_terms.DynamicWalls(rho0=setup.rho0, dry_rate=setup.c0 / (2.0 * h))
+    elif isinstance(case.walls, ModifiedDynamicWalls):
+        walls = wall_terms.ModifiedDynamicWalls(rho0=setup.rho0)
     else:
         walls = wall_terms.RepulsiveWalls(
             A=0.01 * setup.c0**2 / h,
@@ -548,6 +558,8 @@ def initial_particles(setup: Setup) -> Particles:
     depth = np.maximum(setup.profile.still_water_level - lattice.z, 0.0)
     rho = setup.rho0 * (1.0 + setup.rho0 * setup.g * depth / setup.B) ** (1.0 / setup.gamma)
     n = lattice.x.size
+    # modified dynamic walls keep, where the normal is, the way to their ghost node
+    mirrors = isinstance(setup.case.walls, ModifiedDynamicWalls)
     return Particles(
         x=lattice.x.copy(),
         z=lattice.z.copy(),
@@ -556,8 +568,8 @@ def initial_particles(setup: Setup) -> Particles:
         rho=rho,
         m=np.full(n, setup.m),
         kind=lattice.kind.copy(),
-        nx=lattice.normal_x.copy(),
-        nz=lattice.normal_z.copy(),
+        nx=(lattice.mirror_x if mirrors else lattice.normal_x).copy(),
+        nz=(lattice.mirror_z if mirrors else lattice.normal_z).copy(),
     )
 
 

@@ -48,9 +48,9 @@ from sphflume.output.paraview_state import write_paraview_state
 from sphflume.output.progress_log import progress_log
 from sphflume.output.summary import write_json
 from sphflume.output.vtu import PARTICLE_KINDS, PvdCollection
-from sphflume.physics.walls import DynamicWalls, wall_reach2
+from sphflume.physics.walls import DynamicWalls, ghost_nodes, mirrors_density, wall_reach2
 from sphflume.sph.kernels import make_kernel, support_radius
-from sphflume.sph.neighbours import VerletList, cell_order, make_cell_grid
+from sphflume.sph.neighbours import FollowingPointList, VerletList, cell_order, make_cell_grid
 from sphflume.sph.rates import (
     MLSPass,
     Particles,
@@ -138,6 +138,9 @@ class Model:
         skin = NEIGHBOUR_SKIN * self.radius
         self.grid = make_cell_grid(*box, cell_size=self.radius + skin)
         self.neighbours = VerletList(self.grid, self.radius, skin)
+        # modified dynamic walls: the fluid near each wall particle's ghost node
+        mirrors = mirrors_density(physics.walls)
+        self.ghosts = FollowingPointList(self.neighbours) if mirrors else None
         self.particles = particles
         self.ids = np.arange(particles.x.size)
         self.rest_x = particles.x.copy()
@@ -161,6 +164,14 @@ class Model:
         """The neighbour list at these positions: one list serves both evaluations of a step
         and the steps after, until some particle has moved half the skin."""
         return self.neighbours.update(particles.x, particles.z)
+
+    def _ghost_list(self, particles: Particles) -> tuple[np.ndarray, np.ndarray] | None:
+        """The ghost list at these positions (after :meth:`_neighbours`), or None: no
+        modified dynamic walls."""
+        if self.ghosts is None:
+            return None
+        p = particles
+        return self.ghosts.update(p.x, p.z, lambda: ghost_nodes(p.x, p.z, p.kind, p.nx, p.nz))
 
     def _place_paddle(self, particles: Particles, t: float) -> None:
         if self.paddle.size == 0:
@@ -334,7 +345,10 @@ class Model:
             self.filter_density()
         if self.scheme.evaluations == 2 or self.fresh or not self.rates_current:
             start, index = self._neighbours(p)
-            self.rates = evaluate_rates(self.physics, p, start, index, self.rates, fresh=self.fresh)
+            self.rates = evaluate_rates(
+                self.physics, p, start, index, self.rates, fresh=self.fresh,
+                ghosts=self._ghost_list(p),
+            )  # fmt: skip
             self.force_evaluations += 1
             self.rates_current = True
         r = self.rates
@@ -351,7 +365,10 @@ class Model:
         scheme.predict(p, self.rates, dt, self.evolves, rho0, predicted)
         self._place_paddle(predicted, t + scheme.evaluated_at * dt)
         start, index = self._neighbours(predicted)
-        self.rates = evaluate_rates(self.physics, predicted, start, index, self.rates, fresh=False)
+        self.rates = evaluate_rates(
+            self.physics, predicted, start, index, self.rates, fresh=False,
+            ghosts=self._ghost_list(predicted),
+        )  # fmt: skip
         self.force_evaluations += 1
         scheme.finish(p, self.rates, dt, self.evolves, rho0, predicted)
         self._place_paddle(p, t + dt)

@@ -242,7 +242,17 @@ class DynamicWalls(Section):
     )
 
 
-Walls = Annotated[RepulsiveWalls | DynamicWalls, Field(discriminator="kind")]
+class ModifiedDynamicWalls(Section):
+    """Dynamic wall particles whose density is mirrored from the fluid at a ghost node in
+    the water (English et al. 2022's mDBC) rather than integrated."""
+
+    kind: Literal["modified_dynamic"]
+    layers: Whole | None = Field(
+        None, ge=1, le=6, description="Wall particle layers; default: enough to cover 2h."
+    )
+
+
+Walls = Annotated[RepulsiveWalls | DynamicWalls | ModifiedDynamicWalls, Field(discriminator="kind")]
 
 
 class NoWavemaker(Section):
@@ -578,7 +588,9 @@ class Case(Section):
     walls: Walls = Field(
         default_factory=lambda: DynamicWalls(kind="dynamic"),
         description="Wall model: dynamic (default: a fluid at rest starts in equilibrium, waves "
-        "keep their height better) or repulsive (SPHysics, one row of wall particles).",
+        "keep their height better), modified_dynamic (dynamic wall particles whose density is "
+        "the fluid's beside them, mirrored through the wall: English et al. 2022's mDBC) or "
+        "repulsive (SPHysics, one row of wall particles).",
     )
     wavemaker: Wavemaker = Field(default_factory=lambda: NoWavemaker(kind="none"))
     gauges: list[Gauge] = Field(default_factory=list)

@@ -6,7 +6,9 @@ particle that left the domain (see :meth:`sphflume.simulation.Model.reorder`).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -21,7 +23,9 @@ class Lattice:
     """Particle positions of a new run; wall particles carry their inward unit normal.
 
     ``x``, ``z``: positions (m); ``kind``: 0 fluid, 1 wall, 2 paddle; ``normal_x``, ``normal_z``:
-    inward wall normal (0 for fluid); ``layer``: wall layer index (0 on the solid line).
+    inward wall normal (0 for fluid); ``layer``: wall layer index (0 on the solid line);
+    ``mirror_x``, ``mirror_z``: from a wall particle to its mirror image through the solid
+    surface, twice the way to the surface's nearest point (0 for fluid).
     """
 
     x: np.ndarray
@@ -30,6 +34,8 @@ class Lattice:
     normal_x: np.ndarray
     normal_z: np.ndarray
     layer: np.ndarray
+    mirror_x: np.ndarray
+    mirror_z: np.ndarray
 
     @property
     def count(self) -> dict[str, int]:
@@ -67,8 +73,13 @@ def wall_lines(profile: FlumeProfile, moving_paddle: bool, paddle_travel: float)
     return [WallLine(fixed, WALL)]
 
 
-def sample_polyline(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+def sample_polyline(
+    points: np.ndarray, spacing: float, centred: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Points along a polyline at a spacing of at most ``spacing``, corners included once.
+    ``centred`` puts each segment's points at the middles of its pieces, with the corners
+    between them but not the polyline's two ends: on a wall along the fluid lattice, the
+    lattice's own continuation.
 
     Returns positions (n, 2) and inward (left-hand) unit normals (n, 2); a corner takes the
     normalised mean of its two segments' normals.
@@ -80,12 +91,18 @@ def sample_polyline(points: np.ndarray, spacing: float) -> tuple[np.ndarray, np.
     segments, lengths = segments[keep], lengths[keep]
     tangents = segments / lengths[:, None]
     normals = np.column_stack([-tangents[:, 1], tangents[:, 0]])
-    positions, point_normals = [points[:1]], [normals[:1]]
+    positions, point_normals = ([], []) if centred else ([points[:1]], [normals[:1]])
     for i, (segment, length) in enumerate(zip(segments, lengths, strict=True)):
         pieces = max(1, int(np.ceil(length / spacing - 1e-9)))
         s = np.arange(1, pieces + 1)[:, None] / pieces
+        if centred:
+            s = (
+                np.vstack([s - 0.5 / pieces, [[1.0]]])
+                if i + 1 < len(segments)
+                else s - 0.5 / pieces
+            )
         positions.append(points[i] + s * segment)
-        seg_normals = np.repeat(normals[i : i + 1], pieces, axis=0)
+        seg_normals = np.repeat(normals[i : i + 1], len(s), axis=0)
         if i + 1 < len(segments):
             corner = normals[i] + normals[i + 1]
             norm = np.hypot(*corner)
@@ -135,25 +152,88 @@ def fluid_lattice(profile: FlumeProfile, lines: list[WallLine], dx: float) -> np
     return np.column_stack([gx[clear], gz[clear]])
 
 
+class WallParticles(NamedTuple):
+    positions: np.ndarray
+    normals: np.ndarray
+    kinds: np.ndarray
+    layers: np.ndarray
+    mirrors: np.ndarray
+
+
 def wall_particles(
-    lines: list[WallLine], spacing: float, layers: int, set_back: float = 0.0
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    lines: list[WallLine],
+    spacing: float,
+    layers: int,
+    set_back: float = 0.0,
+    fill_corners: bool = False,
+) -> WallParticles:
     """Wall particles along each line, ``set_back`` behind it; extra layers are stacked
-    outwards, one spacing apart."""
-    positions, normals, kinds, layer_ids = [], [], [], []
+    outwards, one spacing apart. With ``fill_corners`` they sit at the middles of each
+    segment's pieces (:func:`sample_polyline`, ``centred``), and the wedge behind each corner
+    that turns towards the fluid by :data:`FILLED_TURN` or more is filled
+    (:func:`corner_fill`) in place of the one particle a layer on the corner's bisector: a
+    square tank's walls are then the fluid lattice continued."""
+    parts = []
     for line in lines:
-        points, line_normals = sample_polyline(line.points, spacing)
+        points, line_normals = sample_polyline(line.points, spacing, centred=fill_corners)
+        keep = np.ones(len(points), dtype=bool)
+        fills = []
+        if fill_corners:
+            for corner, along, across in sharp_corners(line.points):
+                keep &= np.hypot(*(points - corner).T) > 1e-9 * spacing
+                fills.append(corner_fill(corner, along, across, spacing, layers, set_back))
+        points, line_normals = points[keep], line_normals[keep]
         for layer in range(layers):
-            positions.append(points - (set_back + layer * spacing) * line_normals)
-            normals.append(line_normals)
-            kinds.append(np.full(len(points), line.kind, dtype=np.int8))
-            layer_ids.append(np.full(len(points), layer, dtype=np.int8))
-    return (
-        np.vstack(positions),
-        np.vstack(normals),
-        np.concatenate(kinds),
-        np.concatenate(layer_ids),
+            depth = set_back + layer * spacing
+            normals = line_normals
+            parts.append((points - depth * normals, normals, line.kind, layer, 2 * depth * normals))
+        for corner, fill, fill_layers in fills:
+            bisector = (corner - fill) / np.hypot(*(corner - fill).T)[:, None]
+            parts.append((fill, bisector, line.kind, fill_layers, 2.0 * (corner - fill)))
+    return WallParticles(
+        np.vstack([part[0] for part in parts]),
+        np.vstack([part[1] for part in parts]),
+        np.concatenate([np.full(len(part[0]), part[2], dtype=np.int8) for part in parts]),
+        np.concatenate([np.broadcast_to(part[3], len(part[0])).astype(np.int8) for part in parts]),
+        np.vstack([part[4] for part in parts]),
     )
+
+
+# a corner turning towards the fluid by this much (radians) or more leaves a wedge behind it
+# that one particle a layer on its bisector does not fill: the square corners of a tank, a
+# basin, a flume's end wall
+FILLED_TURN = math.radians(60.0)
+
+
+def sharp_corners(points: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """The corners of a polyline (fluid on its left) that turn left by :data:`FILLED_TURN`
+    or more: (corner, the incoming segment's direction, the outgoing one's reversed)."""
+    corners = []
+    for before, corner, after in zip(points[:-2], points[1:-1], points[2:], strict=True):
+        t1, t2 = corner - before, after - corner
+        t1, t2 = t1 / np.hypot(*t1), t2 / np.hypot(*t2)
+        turn = math.atan2(t1[0] * t2[1] - t1[1] * t2[0], float(t1 @ t2))
+        if turn >= FILLED_TURN:
+            corners.append((corner, t1, -t2))
+    return corners
+
+
+def corner_fill(
+    corner: np.ndarray,
+    along: np.ndarray,
+    across: np.ndarray,
+    spacing: float,
+    layers: int,
+    set_back: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Wall particles on a grid in the wedge behind a corner, at the layers' depths behind both
+    of its sides: corner + a along + b across, a and b in set_back + (0 .. layers-1) spacing
+    (a square grid for a square corner). Returns the corner, the positions and the layer of
+    each (the deeper of its two depths)."""
+    depths = set_back + spacing * np.arange(layers)
+    a, b = np.meshgrid(depths, depths, indexing="ij")
+    positions = corner + a.ravel()[:, None] * along + b.ravel()[:, None] * across
+    return corner, positions, np.round((np.maximum(a, b).ravel() - set_back) / spacing)
 
 
 def build_lattice(
@@ -164,17 +244,20 @@ def build_lattice(
     paddle_travel: float = 0.0,
     wall_layers: int = 1,
     wall_set_back: float = 0.0,
+    fill_corners: bool = False,
 ) -> Lattice:
     """The initial particles of a flume: fluid lattice plus wall (and paddle) particles."""
     lines = wall_lines(profile, moving_paddle, paddle_travel)
     fluid = fluid_lattice(profile, lines, dx)
-    walls, normals, kinds, layers = wall_particles(lines, dx, wall_layers, wall_set_back)
-    n_fluid = len(fluid)
+    walls = wall_particles(lines, dx, wall_layers, wall_set_back, fill_corners)
+    none = np.zeros(len(fluid))
     return Lattice(
-        x=np.concatenate([fluid[:, 0], walls[:, 0]]),
-        z=np.concatenate([fluid[:, 1], walls[:, 1]]),
-        kind=np.concatenate([np.zeros(n_fluid, dtype=np.int8), kinds]),
-        normal_x=np.concatenate([np.zeros(n_fluid), normals[:, 0]]),
-        normal_z=np.concatenate([np.zeros(n_fluid), normals[:, 1]]),
-        layer=np.concatenate([np.zeros(n_fluid, dtype=np.int8), layers]),
+        x=np.concatenate([fluid[:, 0], walls.positions[:, 0]]),
+        z=np.concatenate([fluid[:, 1], walls.positions[:, 1]]),
+        kind=np.concatenate([np.zeros(len(fluid), dtype=np.int8), walls.kinds]),
+        normal_x=np.concatenate([none, walls.normals[:, 0]]),
+        normal_z=np.concatenate([none, walls.normals[:, 1]]),
+        layer=np.concatenate([none.astype(np.int8), walls.layers]),
+        mirror_x=np.concatenate([none, walls.mirrors[:, 0]]),
+        mirror_z=np.concatenate([none, walls.mirrors[:, 1]]),
     )

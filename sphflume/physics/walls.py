@@ -1,4 +1,5 @@
-"""Wall models: repulsive-force wall particles or dynamic wall particles.
+"""Wall models: repulsive-force wall particles, dynamic wall particles, or dynamic wall particles
+whose density is mirrored from the fluid (modified dynamic walls).
 
 Roles decide, per pair, whether a wall particle takes part in the SPH sums like fluid
 (:func:`interacts_as_fluid`), which wall force it exerts (:func:`boundary_acceleration`) and
@@ -50,6 +51,28 @@ class DynamicWalls(NamedTuple):
 
     rho0: float
     dry_rate: float
+
+
+class ModifiedDynamicWalls(NamedTuple):
+    """English et al. (2022)'s modified dynamic boundary condition (mDBC): wall particles as
+    :class:`DynamicWalls` (in the fluid's sums, moving as prescribed), but a wall particle's
+    density is not integrated: at each force evaluation it is the density of the fluid at its
+    ghost node (the wall particle mirrored through the solid surface into the water),
+    interpolated to first order, continued back across the surface along the fluid's density
+    gradient (:class:`sphflume.sph.rates.MirrorPass`). A wall then presses on the water with
+    the pressure the water has beside it, rather than with what continuity has accumulated in
+    the wall; the dynamic walls' water stands off them and runs up and down them as if the
+    tank were shorter (README, "It is the end walls").
+
+    A wall particle's ghost node is at r + (nx, nz): in place of its normal it keeps the way
+    to its mirror image, twice the way to the surface's nearest point (a corner's, for the
+    particles that fill the wedge behind a square corner: :func:`sphflume.geometry.lattice.
+    corner_fill`).
+    Below rho0 (a ghost at the free surface, or dry) the density is rho0: a wall in tension
+    would pull the water onto it.
+    """
+
+    rho0: float
 
 
 @fast_role
@@ -128,11 +151,13 @@ def _repulsive_reach2(walls):
 
 
 @wall_reach2.implements(DynamicWalls)
+@wall_reach2.implements(ModifiedDynamicWalls)
 def _dynamic_reach2(walls):
     return 0.0
 
 
 @interacts_as_fluid.implements(DynamicWalls)
+@interacts_as_fluid.implements(ModifiedDynamicWalls)
 def _dynamic_interacts(walls, kind_j):
     return True
 
@@ -143,6 +168,7 @@ def _dynamic_density(walls, kind_i):
 
 
 @boundary_acceleration.implements(DynamicWalls)
+@boundary_acceleration.implements(ModifiedDynamicWalls)
 def _dynamic_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
     return 0.0, 0.0
 
@@ -150,3 +176,30 @@ def _dynamic_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
 @dry_density_rate.implements(DynamicWalls)
 def _dynamic_dry_rate(walls, rho_i):
     return (walls.rho0 - rho_i) * walls.dry_rate
+
+
+@evolves_density.implements(ModifiedDynamicWalls)
+def _modified_density(walls, kind_i):
+    return kind_i == FLUID  # a wall's density is mirrored from the fluid, not integrated
+
+
+@dry_density_rate.implements(ModifiedDynamicWalls)
+def _modified_dry_rate(walls, rho_i):
+    return 0.0  # never asked: its density does not evolve
+
+
+def mirrors_density(walls: object) -> bool:
+    """Whether the walls' densities come from the fluid at their ghost nodes."""
+    return isinstance(walls, ModifiedDynamicWalls)
+
+
+def ghost_nodes(x, z, kind, nx, nz):
+    """The ghost node of each wall and paddle particle of modified dynamic walls, r + (nx, nz)
+    (:class:`ModifiedDynamicWalls`); NaN (no node) for every other particle."""
+    import numpy as np
+
+    wall = kind != FLUID
+    wall &= kind <= 2  # sphflume.geometry.lattice's WALL, PADDLE; not a retired particle
+    qx = np.where(wall, x + nx, np.nan)
+    qz = np.where(wall, z + nz, np.nan)
+    return qx, qz

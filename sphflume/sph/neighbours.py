@@ -30,6 +30,7 @@ in smoothed particle hydrodynamics. International Journal for Numerical Methods 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -39,8 +40,10 @@ from sphflume.threads import CHUNK_PARTICLES, scheduled
 
 __all__ = [
     "CellGrid",
+    "FollowingPointList",
     "VerletList",
     "build_neighbour_list",
+    "build_point_neighbour_list",
     "cell_indices",
     "cell_order",
     "make_cell_grid",
@@ -206,11 +209,11 @@ def cell_order(grid: CellGrid, x: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True)
-def _stencil(k, sorted_cells, n_x, n_z):
+def _stencil(cell, n_x, n_z):
     """Column range ``[jx_first, jx_last)`` and cell rows ``[z_lo, z_hi]`` of the 3x3 block
-    around the cell of the particle at sorted position k, cut at the grid edges."""
-    ix = sorted_cells[k] // n_z
-    iz = sorted_cells[k] - ix * n_z
+    around ``cell``, cut at the grid edges."""
+    ix = cell // n_z
+    iz = cell - ix * n_z
     return max(ix - 1, 0), min(ix + 2, n_x), max(iz - 1, 0), min(iz + 1, n_z - 1)
 
 
@@ -223,11 +226,10 @@ def _is_neighbour(xk, zk, xm, zm, r2, k, m):
 
 
 @njit(cache=True)
-def _count_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2):
-    """Number of neighbours of the particle at sorted position k."""
-    jx_first, jx_last, z_lo, z_hi = _stencil(k, sorted_cells, n_x, n_z)
-    xk = xs[k]
-    zk = zs[k]
+def _count_neighbours(k, xk, zk, cell, xs, zs, cell_start, n_x, n_z, r2):
+    """Number of neighbours of the point (xk, zk) in ``cell``: the particle at sorted position
+    k (k = -1 for a point that is no particle)."""
+    jx_first, jx_last, z_lo, z_hi = _stencil(cell, n_x, n_z)
     count = 0
     for jx in range(jx_first, jx_last):
         # the three cells of column jx are consecutive, so their particles are one run
@@ -238,8 +240,9 @@ def _count_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2):
 
 
 @njit(cache=True)
-def _fill_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, index, first, end):
-    """Store the particle numbers of the neighbours of sorted position k in ``index[first:end]``.
+def _fill_neighbours(k, xk, zk, cell, xs, zs, cell_start, n_x, n_z, r2, order, index, first, end):
+    """Store the particle numbers of the neighbours of the point (xk, zk) in ``cell`` (the
+    particle at sorted position k, or -1) in ``index[first:end]``.
 
     ``end - first`` is the count of :func:`_count_neighbours`. Every candidate is written at the
     next free slot, which only advances for a neighbour: no data-dependent branch to mispredict.
@@ -247,9 +250,7 @@ def _fill_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, i
     """
     if first == end:
         return
-    jx_first, jx_last, z_lo, z_hi = _stencil(k, sorted_cells, n_x, n_z)
-    xk = xs[k]
-    zk = zs[k]
+    jx_first, jx_last, z_lo, z_hi = _stencil(cell, n_x, n_z)
     slot = first
     for jx in range(jx_first, jx_last):
         for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
@@ -257,6 +258,27 @@ def _fill_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, i
             slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
             if slot == end:
                 return
+
+
+@njit(parallel=True, cache=True)
+def _sorted_by_cell(grid, x, z):
+    """The particles sorted by cell: ``(cell_start, order)`` of :func:`_counting_sort`, and
+    sorted copies of the positions and cells, so that the scans read each cell's particles
+    contiguously."""
+    n = x.size
+    cells = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        cells[i] = _cell_of(grid, x[i], z[i])
+    cell_start, order = _counting_sort(cells, grid.n_x * grid.n_z)
+    xs = np.empty(n)
+    zs = np.empty(n)
+    sorted_cells = np.empty(n, dtype=np.int64)
+    for k in prange(n):
+        i = order[k]
+        xs[k] = x[i]
+        zs[k] = z[i]
+        sorted_cells[k] = cells[i]
+    return cell_start, order, xs, zs, sorted_cells
 
 
 @njit(parallel=True, cache=True)
@@ -303,38 +325,63 @@ def build_neighbour_list(
     n = x.size
     n_x = grid.n_x
     n_z = grid.n_z
-
-    cells = np.empty(n, dtype=np.int64)
-    for i in prange(n):
-        cells[i] = _cell_of(grid, x[i], z[i])
-    cell_start, order = _counting_sort(cells, n_x * n_z)
-
-    # sorted copies: the scans then read each cell's particles contiguously
-    xs = np.empty(n)
-    zs = np.empty(n)
-    sorted_cells = np.empty(n, dtype=np.int64)
-    for k in prange(n):
-        i = order[k]
-        xs[k] = x[i]
-        zs[k] = z[i]
-        sorted_cells[k] = cells[i]
-
+    cell_start, order, xs, zs, sorted_cells = _sorted_by_cell(grid, x, z)
     r2 = radius * radius
     counts = np.empty(n, dtype=np.int64)
     for k in prange(n):
-        counts[order[k]] = _count_neighbours(k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2)
-
-    start = np.empty(n + 1, dtype=np.int64)
-    start[0] = 0
-    for i in range(n):
-        start[i + 1] = start[i] + counts[i]
-
+        counts[order[k]] = _count_neighbours(
+            k, xs[k], zs[k], sorted_cells[k], xs, zs, cell_start, n_x, n_z, r2
+        )
+    start = _offsets(counts)
     index = np.empty(start[n], dtype=np.int32)
     for k in prange(n):
         i = order[k]
         _fill_neighbours(
-            k, xs, zs, sorted_cells, cell_start, n_x, n_z, r2, order, index, start[i], start[i + 1]
-        )
+            k, xs[k], zs[k], sorted_cells[k], xs, zs, cell_start, n_x, n_z, r2, order, index,
+            start[i], start[i + 1],
+        )  # fmt: skip
+    return start, index
+
+
+@njit(cache=True)
+def _offsets(counts: np.ndarray) -> np.ndarray:
+    """CSR offsets of lists of these lengths."""
+    start = np.empty(counts.size + 1, dtype=np.int64)
+    start[0] = 0
+    for i in range(counts.size):
+        start[i + 1] = start[i] + counts[i]
+    return start
+
+
+@njit(parallel=True, cache=True)
+def build_point_neighbour_list(
+    grid: CellGrid, x: np.ndarray, z: np.ndarray, qx: np.ndarray, qz: np.ndarray, radius: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """CSR list of the particles (x, z) closer than ``radius`` to each point (qx, qz): the
+    particles near point q are ``index[start[q]:start[q + 1]]``, by cell and then particle
+    number. A NaN point has none. ``grid.cell_size >= radius``, as for
+    :func:`build_neighbour_list`."""
+    if not grid.cell_size >= radius:
+        raise ValueError("build_point_neighbour_list: grid.cell_size must be >= radius")
+    _check_positions(x, z)
+    _check_positions(qx, qz)
+    n_x = grid.n_x
+    n_z = grid.n_z
+    cell_start, order, xs, zs, _ = _sorted_by_cell(grid, x, z)
+    r2 = radius * radius
+    points = qx.size
+    counts = np.empty(points, dtype=np.int64)
+    for q in prange(points):
+        cell = _cell_of(grid, qx[q], qz[q])
+        counts[q] = _count_neighbours(-1, qx[q], qz[q], cell, xs, zs, cell_start, n_x, n_z, r2)
+    start = _offsets(counts)
+    index = np.empty(start[points], dtype=np.int32)
+    for q in prange(points):
+        cell = _cell_of(grid, qx[q], qz[q])
+        _fill_neighbours(
+            -1, qx[q], qz[q], cell, xs, zs, cell_start, n_x, n_z, r2, order, index,
+            start[q], start[q + 1],
+        )  # fmt: skip
     return start, index
 
 
@@ -418,4 +465,36 @@ class VerletList:
             self._start, self._index = _scheduled_build(self.grid, x, z, self.radius + self.skin)
             self._x0, self._z0 = x.copy(), z.copy()
             self.builds += 1
+        return self._start, self._index
+
+
+_scheduled_point_build = scheduled(CHUNK_PARTICLES, build_point_neighbour_list)
+
+
+class FollowingPointList:
+    """A CSR list of the particles near points that each move with a particle (the ghost
+    nodes of modified dynamic walls), of radius ``radius + skin`` of the :class:`VerletList`
+    it follows and rebuilt whenever that list is: a point and a particle close in by no more
+    than two particles move, so the list holds every particle within ``radius`` of a point
+    for as long as the Verlet list holds every pair. Whoever sums over it tests the radius
+    per pair. Points that rotate about their particle would need a skin of their own."""
+
+    def __init__(self, verlet: VerletList):
+        self.verlet = verlet
+        self._builds = -1
+        self._start = np.zeros(1, dtype=np.int64)
+        self._index = np.zeros(0, dtype=np.int32)
+
+    def update(
+        self, x: np.ndarray, z: np.ndarray, points: Callable[[], tuple[np.ndarray, np.ndarray]]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(start, index)`` at positions (x, z), called after the Verlet list's update of
+        the same positions; ``points()`` gives the points (qx, qz) when it must be rebuilt."""
+        if self._builds != self.verlet.builds or self._start.size != x.size + 1:
+            qx, qz = points()
+            radius = self.verlet.radius + self.verlet.skin
+            self._start, self._index = _scheduled_point_build(
+                self.verlet.grid, x, z, qx, qz, radius
+            )
+            self._builds = self.verlet.builds
         return self._start, self._index

@@ -39,7 +39,7 @@ from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_r
 from sphflume.sph.terms import FAST_MATH, fast_role
 from sphflume.threads import CHUNK_BLOCKS, scheduled
 
-FLUID = 0
+FLUID, WALL, PADDLE = 0, 1, 2  # sphflume.geometry.lattice's kinds
 
 
 class Physics(NamedTuple):
@@ -150,6 +150,11 @@ class ShepardPass(NamedTuple):
 
 class MLSPass(NamedTuple):
     """Moving-least-squares (first-order) filtered density into ``rates.rho_filtered``."""
+
+
+class MirrorPass(NamedTuple):
+    """Modified dynamic walls' densities from the fluid at their ghost nodes, into
+    ``particles.rho`` (runs only when the scene has such walls)."""
 
 
 @fast_role
@@ -449,6 +454,56 @@ def _shepard_density(pass_, physics, particles, start, index, rates, first, last
 MLS_SINGULAR = 1e-3
 
 
+@njit(cache=True, inline="always")
+def _plane_moments(kernel, x, z, rho, m, kind, index, first, last, x0, z0, inv_h, r2_max):
+    """The moments of :func:`_linear_fit` about (x0, z0) over the fluid particles j of
+    ``index[first:last]`` within the support: A = sum_j (m_j/rho_j) W (1, s)(1, s)^T and
+    (m0, m1, m2) = sum_j m_j W (1, s), s = (r0 - r_j) / h."""
+    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
+    m0 = m1 = m2 = 0.0
+    for k in range(first, last):
+        j = np.uint64(index[k])
+        dx, dz = x0 - x[j], z0 - z[j]
+        r2 = dx * dx + dz * dz
+        if r2 >= r2_max or kind[j] != FLUID:
+            continue
+        wij = kernel_value(kernel, math.sqrt(r2))
+        sx, sz = dx * inv_h, dz * inv_h
+        vw = m[j] / rho[j] * wij
+        mw = m[j] * wij
+        a00 += vw
+        a01 += vw * sx
+        a02 += vw * sz
+        a11 += vw * sx * sx
+        a12 += vw * sx * sz
+        a22 += vw * sz * sz
+        m0 += mw
+        m1 += mw * sx
+        m2 += mw * sz
+    return a00, a01, a02, a11, a12, a22, m0, m1, m2
+
+
+@njit(cache=True, inline="always")
+def _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2):
+    """(b0, b1, b2) of the weighted least-squares plane rho = b0 + b1 s_x + b2 s_z through the
+    neighbours' densities: A b = (m0, m1, m2) with the symmetric moment matrix A = (a..) (see
+    :func:`_mls_density`). Where A is near singular (:data:`MLS_SINGULAR`), the Shepard value
+    b0 = m0 / a00 and no slope."""
+    c00 = a11 * a22 - a12 * a12
+    c01 = a02 * a12 - a01 * a22
+    c02 = a01 * a12 - a02 * a11
+    det = a00 * c00 + a01 * c01 + a02 * c02
+    if det <= MLS_SINGULAR * a00 * a00 * a00:
+        return m0 / a00, 0.0, 0.0
+    c11 = a00 * a22 - a02 * a02
+    c12 = a01 * a02 - a00 * a12
+    c22 = a00 * a11 - a01 * a01
+    b0 = (c00 * m0 + c01 * m1 + c02 * m2) / det
+    b1 = (c01 * m0 + c11 * m1 + c12 * m2) / det
+    b2 = (c02 * m0 + c12 * m1 + c22 * m2) / det
+    return b0, b1, b2
+
+
 @particle_pass.implements(MLSPass)
 def _mls_density(pass_, physics, particles, start, index, rates, first, last):
     """MLS filter of fluid densities (Dilts 1999; Colagrossi & Landrini 2003, SPHysics's other
@@ -474,37 +529,49 @@ def _mls_density(pass_, physics, particles, start, index, rates, first, last):
         if kind[i] != FLUID:
             rho_filtered[i] = rho[i]
             continue
-        a00 = m[i] / rho[i] * w0
-        a01 = a02 = a11 = a12 = a22 = 0.0
-        m0 = m[i] * w0
-        m1 = m2 = 0.0
-        for k in range(start[i], start[i + 1]):
-            j = np.uint64(index[k])
-            dx, dz = x[i] - x[j], z[i] - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2_max or kind[j] != FLUID:
-                continue
-            wij = kernel_value(physics.kernel, math.sqrt(r2))
-            sx, sz = dx * inv_h, dz * inv_h
-            vw = m[j] / rho[j] * wij
-            mw = m[j] * wij
-            a00 += vw
-            a01 += vw * sx
-            a02 += vw * sz
-            a11 += vw * sx * sx
-            a12 += vw * sx * sz
-            a22 += vw * sz * sz
-            m0 += mw
-            m1 += mw * sx
-            m2 += mw * sz
-        c00 = a11 * a22 - a12 * a12
-        c01 = a02 * a12 - a01 * a22
-        c02 = a01 * a12 - a02 * a11
-        det = a00 * c00 + a01 * c01 + a02 * c02
-        if det <= MLS_SINGULAR * a00 * a00 * a00:
-            rho_filtered[i] = m0 / a00  # the Shepard filter
-        else:
-            rho_filtered[i] = (c00 * m0 + c01 * m1 + c02 * m2) / det
+        a00, a01, a02, a11, a12, a22, m0, m1, m2 = _plane_moments(
+            physics.kernel, x, z, rho, m, kind, index, start[i], start[i + 1], x[i], z[i],
+            inv_h, r2_max,
+        )  # fmt: skip
+        a00 += m[i] / rho[i] * w0  # i itself, at no offset
+        m0 += m[i] * w0
+        rho_filtered[i] = _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2)[0]
+
+
+@particle_pass.implements(MirrorPass)
+def _mirrored_density(pass_, physics, particles, start, index, rates, first, last):
+    """Modified dynamic walls (English et al. 2022): the density of each wall particle b from
+    the fluid near its ghost node g = r_b + (nx_b, nz_b) (``start, index``: the ghost list,
+    :class:`sphflume.sph.neighbours.FollowingPointList`). The fluid's density is fitted about
+    g by the first-order MLS plane of :func:`_mls_density` (exact for the hydrostatic
+    profile, also where the kernel is cut by the free surface) and continued to b along the
+    plane's slope: rho_b = rho_g + (r_b - r_g) . grad rho. English et al. correct the kernel
+    sums with its gradients instead; both reproduce a linear density. A ghost node with no
+    fluid (a dry wall), or a density below rho0, gives rho0."""
+    x = particles.x
+    z = particles.z
+    rho = particles.rho
+    m = particles.m
+    kind = particles.kind
+    nx = particles.nx
+    nz = particles.nz
+    r_max = support_radius(physics.kernel)
+    r2_max = r_max * r_max
+    inv_h = 1.0 / physics.h
+    rho0 = physics.walls.rho0
+    for i in range(first, last):
+        if kind[i] != WALL and kind[i] != PADDLE:
+            continue
+        a00, a01, a02, a11, a12, a22, m0, m1, m2 = _plane_moments(
+            physics.kernel, x, z, rho, m, kind, index, start[i], start[i + 1], x[i] + nx[i],
+            z[i] + nz[i], inv_h, r2_max,
+        )  # fmt: skip
+        if a00 == 0.0:
+            rho[i] = rho0
+            continue
+        rho_g, slope_x, slope_z = _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2)
+        # the plane's offsets are r_g - r_j in units of h: r_g - r_b = (nx, nz)
+        rho[i] = max(rho0, rho_g + (slope_x * nx[i] + slope_z * nz[i]) * inv_h)
 
 
 # Particles per task of the parallel driver: enough to amortise a task's taking its arrays out of
@@ -583,8 +650,11 @@ def evaluate_rates(
     rates: Rates,
     *,
     fresh: bool = True,
+    ghosts: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> Rates:
-    """One force evaluation: EOS, momentum and continuity (one pair loop) into ``rates``.
+    """One force evaluation: EOS, momentum and continuity (one pair loop) into ``rates``;
+    first, with modified dynamic walls, their densities (:class:`MirrorPass`) from the ghost
+    list ``ghosts`` (start, index).
 
     With SPS the stress in ``rates.txx, ...`` is that of the previous evaluation, and this one
     finds the stress of the present state for the next: the returned Rates hold it as their
@@ -592,6 +662,8 @@ def evaluate_rates(
     present stress in a pass of its own, so that the rates depend on the state alone (the
     first evaluation of a run, and wherever a checkpoint may be taken).
     """
+    if ghosts is not None:
+        run_pass(MirrorPass(), physics, particles, *ghosts, rates)
     run_pass(EquationOfStatePass(), physics, particles, start, index, rates)
     if not uses_strain_rate(physics.turbulence):
         run_pass(RatesPass(), physics, particles, start, index, rates)
