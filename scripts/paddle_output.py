@@ -11,7 +11,8 @@ back late, is measured at gauges 0.1-2 m from the paddle before it does: the fir
 height (least squares at the wave's frequency, the window from the front plus three periods to
 the reflection's return, less a period) against Biesel's, once with the paddle on its target
 motion ("none") and once with active absorption ("active"), whose paddle motion is also
-compared with its target over the same window.
+compared with its target over the same window; "_mdbc" runs have modified dynamic walls
+(walls.kind = "modified_dynamic") in place of the dynamic walls.
 
     python scripts/paddle_output.py [--threads 1] [--jobs 2]   # runs into runs/paddle_output
     python scripts/paddle_output.py --collect                  # the page from the runs
@@ -84,7 +85,13 @@ def overrides(absorption: str) -> list[str]:
     ]
 
 
-RUNS = {"none": overrides("none"), "active": overrides("active")}
+MODIFIED_WALLS = ["walls.kind=modified_dynamic"]  # English et al. (2022)'s mDBC
+RUNS = {
+    "none": overrides("none"),
+    "active": overrides("active"),
+    "none_mdbc": overrides("none") + MODIFIED_WALLS,
+    "active_mdbc": overrides("active") + MODIFIED_WALLS,
+}
 
 
 def run(name: str, threads: int) -> str:
