@@ -35,11 +35,21 @@ def reference(data_dir):
     return data[data[:, 0] <= 3.0]
 
 
-@pytest.fixture(scope="module", params=["predictor_corrector", "leapfrog"])
+# each integrator with the dynamic walls, and the modified dynamic walls (mDBC)
+SCHEMES = [
+    ("predictor_corrector", "dynamic"),
+    ("leapfrog", "dynamic"),
+    ("predictor_corrector", "modified_dynamic"),
+]
+
+
+@pytest.fixture(scope="module", params=SCHEMES, ids=["-".join(s) for s in SCHEMES])
 def front(request, tmp_path_factory, cases_dir):
-    """The front with either integrator (the leapfrog: one force evaluation per step)."""
+    """The front with either integrator (the leapfrog: one force evaluation per step), and with
+    modified dynamic walls."""
     out = tmp_path_factory.mktemp("dam_break")
-    scheme = [f'numerics.integrator="{request.param}"']
+    integrator, walls = request.param
+    scheme = [f'numerics.integrator="{integrator}"', f'walls.kind="{walls}"']
     result = sphflume.run(cases_dir / "dam_break.toml", out, overrides=scheme, threads=1)
     assert result.summary["status"] == "completed"
     t_star, z_star = [], []

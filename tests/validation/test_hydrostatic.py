@@ -24,11 +24,21 @@ pytestmark = pytest.mark.validation
 H, G, RHO0 = 1.0, 9.81, 1000.0
 
 
-@pytest.fixture(scope="module", params=["predictor_corrector", "leapfrog"])
+# each integrator with the dynamic walls, and the modified dynamic walls (mDBC)
+SCHEMES = [
+    ("predictor_corrector", "dynamic"),
+    ("leapfrog", "dynamic"),
+    ("predictor_corrector", "modified_dynamic"),
+]
+
+
+@pytest.fixture(scope="module", params=SCHEMES, ids=["-".join(s) for s in SCHEMES])
 def tank(request, tmp_path_factory, cases_dir):
-    """The tank with either integrator (the leapfrog: one force evaluation per step)."""
+    """The tank with either integrator (the leapfrog: one force evaluation per step), and with
+    modified dynamic walls."""
     out = tmp_path_factory.mktemp("tank")
-    scheme = [f'numerics.integrator="{request.param}"']
+    integrator, walls = request.param
+    scheme = [f'numerics.integrator="{integrator}"', f'walls.kind="{walls}"']
     return sphflume.run(cases_dir / "hydrostatic_tank.toml", out, overrides=scheme, threads=1)
 
 
