@@ -5,7 +5,8 @@ tests/validation/test_irregular_flume.py, which asserts what this page shows): d
 JONSWAP sea of Hm0 = 0.06 m, Tp = 1.2 s (L = 1.94 m at Tp), gamma 3.3, seed 0, from an
 absorbing piston, dx = 0.02 m, for 130 s (about 120 waves of Tm = 1 s after the ramp). Two
 ends: a vertical wall at x = 4 m ("wall"), and a 1:10 beach from x = 2.8 m that runs up out of
-the water ("beach"). A three-gauge array 1 L from the paddle (x = 1.94, 2.134 and 2.464 m: 0.1 L
+the water ("beach"); "_mdbc" runs have modified dynamic walls (walls.kind =
+"modified_dynamic", the paddle's too). A three-gauge array 1 L from the paddle (x = 1.94, 2.134 and 2.464 m: 0.1 L
 and 0.27 L apart) splits the sea into its incident and reflected parts (least squares per
 frequency, Mansard & Funke). Asked: the incident Hm0 and Tp at 1 L within 10 % and 5 % of the
 target, and a reflection coefficient above 0.9 at the wall and much lower above the beach.
@@ -43,7 +44,15 @@ HM0, TP = 0.06, 1.2
 # where the 48 s runs of docs/validation/irregular_resolution.md lost less of the sea's height
 BEACH = "flume.shape.points=[[0.0, 0.0], [2.8, 0.0], [7.8, 0.5]]"
 FINER = "numerics.particle_spacing=0.015"
-RUNS = {"wall": (), "beach": (BEACH,), "wall_dx0.015": (FINER,), "beach_dx0.015": (BEACH, FINER)}
+MODIFIED_WALLS = "walls.kind=modified_dynamic"  # English et al. (2022)'s mDBC
+RUNS = {
+    "wall": (),
+    "beach": (BEACH,),
+    "wall_dx0.015": (FINER,),
+    "beach_dx0.015": (BEACH, FINER),
+    "wall_mdbc": (MODIFIED_WALLS,),
+    "beach_mdbc": (BEACH, MODIFIED_WALLS),
+}
 
 
 def overrides(name: str) -> list[str]:
