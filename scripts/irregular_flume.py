@@ -6,10 +6,11 @@ JONSWAP sea of Hm0 = 0.06 m, Tp = 1.2 s (L = 1.94 m at Tp), gamma 3.3, seed 0, f
 absorbing piston, dx = 0.02 m, for 130 s (about 120 waves of Tm = 1 s after the ramp). Two
 ends: a vertical wall at x = 4 m ("wall"), and a 1:10 beach from x = 2.8 m that runs up out of
 the water ("beach"); "_mdbc" runs have modified dynamic walls (walls.kind =
-"modified_dynamic", the paddle's too). A three-gauge array 1 L from the paddle (x = 1.94, 2.134 and 2.464 m: 0.1 L
-and 0.27 L apart) splits the sea into its incident and reflected parts (least squares per
-frequency, Mansard & Funke). Asked: the incident Hm0 and Tp at 1 L within 10 % and 5 % of the
-target, and a reflection coefficient above 0.9 at the wall and much lower above the beach.
+"modified_dynamic", the paddle's too). A three-gauge array 1 L from the paddle (x = 1.94,
+2.134 and 2.464 m: 0.1 L and 0.27 L apart) splits the sea into its incident and reflected
+parts (least squares per frequency, Mansard & Funke). Asked: the incident Hm0 and Tp at 1 L
+within 10 % and 5 % of the target, and a reflection coefficient above 0.9 at the wall and much
+lower above the beach.
 
     python scripts/irregular_flume.py [--threads 1] [--jobs 2] [--runs wall,beach]   # into runs/
     python scripts/irregular_flume.py --collect                  # the page from the runs
