@@ -86,6 +86,8 @@ VARIANTS = {
     "": (),
     "leapfrog": ('numerics.integrator="leapfrog"',),
     "cfl0.2001": ("numerics.cfl=0.2001",),
+    # the walls, the paddle and the structure's face as modified dynamic walls (mDBC)
+    "leapfrog_mdbc": ('numerics.integrator="leapfrog"', 'walls.kind="modified_dynamic"'),
 }
 TARGET_HEIGHT = 1.0
 FIRST_HARMONIC = "offshore_incident_first_harmonic_height_m"
