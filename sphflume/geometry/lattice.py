@@ -190,13 +190,35 @@ def wall_particles(
         for corner, fill, fill_layers in fills:
             bisector = (corner - fill) / np.hypot(*(corner - fill).T)[:, None]
             parts.append((fill, bisector, line.kind, fill_layers, 2.0 * (corner - fill)))
-    return WallParticles(
+    walls = WallParticles(
         np.vstack([part[0] for part in parts]),
         np.vstack([part[1] for part in parts]),
         np.concatenate([np.full(len(part[0]), part[2], dtype=np.int8) for part in parts]),
         np.concatenate([np.broadcast_to(part[3], len(part[0])).astype(np.int8) for part in parts]),
         np.vstack([part[4] for part in parts]),
     )
+    if not fill_corners:
+        return walls
+    # the layers of the two sides of a convex corner overlap behind it; on the lattice they
+    # fall on the same points, twice the wall's mass there
+    keep = spaced_apart(walls.positions, 0.5 * spacing)
+    return WallParticles(*(array[keep] for array in walls))
+
+
+def spaced_apart(positions: np.ndarray, distance: float) -> np.ndarray:
+    """Which points to keep so that none is within ``distance`` of one kept before it."""
+    cells = np.floor(positions / distance).astype(np.int64)
+    kept: dict[tuple[int, int], list[int]] = {}
+    keep = np.zeros(len(positions), dtype=bool)
+    for i, (cx, cz) in enumerate(cells):
+        near = [
+            k for ox in (-1, 0, 1) for oz in (-1, 0, 1) for k in kept.get((cx + ox, cz + oz), ())
+        ]
+        gaps = np.hypot(*(positions[near] - positions[i]).T) if near else np.array([np.inf])
+        if gaps.min() >= distance * (1.0 - 1e-9):
+            keep[i] = True
+            kept.setdefault((cx, cz), []).append(i)
+    return keep
 
 
 # a corner turning towards the fluid by this much (radians) or more leaves a wedge behind it

@@ -148,3 +148,19 @@ def test_still_water_between_modified_dynamic_walls_stays_still(integrator: str)
     assert profile[0] < 0.0
     expected = np.polyval(profile, p.z[bed])
     assert np.allclose(p.rho[bed] - rho0, expected - rho0, rtol=0.02)
+
+
+def test_the_layers_behind_a_convex_corner_are_not_doubled(cases_dir) -> None:
+    """Behind the Saville structure's crest edges the two sides' layers overlap (on the
+    lattice, at the same points): no two wall particles are left closer than dx/2."""
+    from sphflume.case.io import read_case
+
+    data = read_case(cases_dir / "saville" / "config1.toml").model_dump()
+    data["walls"] = {"kind": "modified_dynamic"}
+    data["numerics"]["particle_spacing"] = 0.1
+    lattice = build_setup(validate_case(data)).lattice
+    walls = lattice.kind != FLUID
+    x, z = lattice.x[walls], lattice.z[walls]
+    gaps = np.hypot(x[:, None] - x[None, :], z[:, None] - z[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    assert gaps.min() >= 0.05 * (1 - 1e-9)
