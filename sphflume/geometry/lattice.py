@@ -77,9 +77,10 @@ def sample_polyline(
     points: np.ndarray, spacing: float, centred: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Points along a polyline at a spacing of at most ``spacing``, corners included once.
-    ``centred`` puts each segment's points at the middles of its pieces, with the corners
-    between them but not the polyline's two ends: on a wall along the fluid lattice, the
-    lattice's own continuation.
+    ``centred`` puts each segment's points at the middles of its pieces, and of the corners
+    only those that turn towards the fluid by :data:`BISECTED_TURN` or more (the layers of
+    the two sides leave a gap behind them): on a wall along the fluid lattice, the lattice's
+    own continuation.
 
     Returns positions (n, 2) and inward (left-hand) unit normals (n, 2); a corner takes the
     normalised mean of its two segments' normals.
@@ -96,14 +97,11 @@ def sample_polyline(
         pieces = max(1, int(np.ceil(length / spacing - 1e-9)))
         s = np.arange(1, pieces + 1)[:, None] / pieces
         if centred:
-            s = (
-                np.vstack([s - 0.5 / pieces, [[1.0]]])
-                if i + 1 < len(segments)
-                else s - 0.5 / pieces
-            )
+            corner = i + 1 < len(segments) and turn(tangents[i], tangents[i + 1]) >= BISECTED_TURN
+            s = np.vstack([s - 0.5 / pieces, [[1.0]]]) if corner else s - 0.5 / pieces
         positions.append(points[i] + s * segment)
         seg_normals = np.repeat(normals[i : i + 1], len(s), axis=0)
-        if i + 1 < len(segments):
+        if i + 1 < len(segments) and (not centred or len(s) > pieces):
             corner = normals[i] + normals[i + 1]
             norm = np.hypot(*corner)
             seg_normals[-1] = corner / norm if norm > 1e-12 else normals[i]
@@ -221,6 +219,9 @@ def spaced_apart(positions: np.ndarray, distance: float) -> np.ndarray:
     return keep
 
 
+# a corner turning towards the fluid by this much (radians) or more leaves a gap behind it
+# between its sides' layers that one particle a layer on its bisector fills (centred samples)
+BISECTED_TURN = math.radians(30.0)
 # a corner turning towards the fluid by this much (radians) or more leaves a wedge behind it
 # that one particle a layer on its bisector does not fill: the square corners of a tank, a
 # basin, a flume's end wall
@@ -234,10 +235,14 @@ def sharp_corners(points: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.n
     for before, corner, after in zip(points[:-2], points[1:-1], points[2:], strict=True):
         t1, t2 = corner - before, after - corner
         t1, t2 = t1 / np.hypot(*t1), t2 / np.hypot(*t2)
-        turn = math.atan2(t1[0] * t2[1] - t1[1] * t2[0], float(t1 @ t2))
-        if turn >= FILLED_TURN:
+        if turn(t1, t2) >= FILLED_TURN:
             corners.append((corner, t1, -t2))
     return corners
+
+
+def turn(t1: np.ndarray, t2: np.ndarray) -> float:
+    """The angle (radians) from direction t1 to t2, positive to the left (towards the fluid)."""
+    return math.atan2(t1[0] * t2[1] - t1[1] * t2[0], float(t1 @ t2))
 
 
 def corner_fill(
