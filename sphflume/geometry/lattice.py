@@ -77,10 +77,8 @@ def sample_polyline(
     points: np.ndarray, spacing: float, centred: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Points along a polyline at a spacing of at most ``spacing``, corners included once.
-    ``centred`` puts each segment's points at the middles of its pieces, and of the corners
-    only those that turn towards the fluid by :data:`BISECTED_TURN` or more (the layers of
-    the two sides leave a gap behind them): on a wall along the fluid lattice, the lattice's
-    own continuation.
+    ``centred`` puts each segment's points at the middles of its pieces and leaves the
+    corners out: on a wall along the fluid lattice, the lattice's own continuation.
 
     Returns positions (n, 2) and inward (left-hand) unit normals (n, 2); a corner takes the
     normalised mean of its two segments' normals.
@@ -97,11 +95,10 @@ def sample_polyline(
         pieces = max(1, int(np.ceil(length / spacing - 1e-9)))
         s = np.arange(1, pieces + 1)[:, None] / pieces
         if centred:
-            corner = i + 1 < len(segments) and turn(tangents[i], tangents[i + 1]) >= BISECTED_TURN
-            s = np.vstack([s - 0.5 / pieces, [[1.0]]]) if corner else s - 0.5 / pieces
+            s = s - 0.5 / pieces
         positions.append(points[i] + s * segment)
         seg_normals = np.repeat(normals[i : i + 1], len(s), axis=0)
-        if i + 1 < len(segments) and (not centred or len(s) > pieces):
+        if i + 1 < len(segments) and not centred:
             corner = normals[i] + normals[i + 1]
             norm = np.hypot(*corner)
             seg_normals[-1] = corner / norm if norm > 1e-12 else normals[i]
@@ -167,20 +164,17 @@ def wall_particles(
 ) -> WallParticles:
     """Wall particles along each line, ``set_back`` behind it; extra layers are stacked
     outwards, one spacing apart. With ``fill_corners`` they sit at the middles of each
-    segment's pieces (:func:`sample_polyline`, ``centred``), and the wedge behind each corner
-    that turns towards the fluid by :data:`FILLED_TURN` or more is filled
-    (:func:`corner_fill`) in place of the one particle a layer on the corner's bisector: a
-    square tank's walls are then the fluid lattice continued."""
+    segment's pieces (:func:`sample_polyline`, ``centred``, no particle on a corner), the
+    wedge behind each corner that turns towards the fluid by :data:`FILLED_TURN` or more is
+    filled (:func:`corner_fill`), and none is left within half a spacing of another: a square
+    tank's walls are then the fluid lattice continued."""
     parts = []
     for line in lines:
         points, line_normals = sample_polyline(line.points, spacing, centred=fill_corners)
-        keep = np.ones(len(points), dtype=bool)
         fills = []
         if fill_corners:
-            for corner, along, across in sharp_corners(line.points):
-                keep &= np.hypot(*(points - corner).T) > 1e-9 * spacing
-                fills.append(corner_fill(corner, along, across, spacing, layers, set_back))
-        points, line_normals = points[keep], line_normals[keep]
+            for corner, incoming, outgoing in sharp_corners(line.points):
+                fills.append(corner_fill(corner, incoming, outgoing, spacing, layers, set_back))
         for layer in range(layers):
             depth = set_back + layer * spacing
             normals = line_normals
@@ -219,24 +213,22 @@ def spaced_apart(positions: np.ndarray, distance: float) -> np.ndarray:
     return keep
 
 
-# a corner turning towards the fluid by this much (radians) or more leaves a gap behind it
-# between its sides' layers that one particle a layer on its bisector fills (centred samples)
-BISECTED_TURN = math.radians(30.0)
 # a corner turning towards the fluid by this much (radians) or more leaves a wedge behind it
-# that one particle a layer on its bisector does not fill: the square corners of a tank, a
-# basin, a flume's end wall
-FILLED_TURN = math.radians(60.0)
+# between its two sides' layers, open at the deepest layer by this angle times its depth (a
+# tenth of a spacing at 4 layers): the square corners of a tank, a basin or a flume's end
+# wall, and the toe of a structure on a beach, where water got into the wedge
+FILLED_TURN = math.radians(2.0)
 
 
 def sharp_corners(points: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """The corners of a polyline (fluid on its left) that turn left by :data:`FILLED_TURN`
-    or more: (corner, the incoming segment's direction, the outgoing one's reversed)."""
+    or more: (corner, the incoming segment's direction, the outgoing one's)."""
     corners = []
     for before, corner, after in zip(points[:-2], points[1:-1], points[2:], strict=True):
         t1, t2 = corner - before, after - corner
         t1, t2 = t1 / np.hypot(*t1), t2 / np.hypot(*t2)
         if turn(t1, t2) >= FILLED_TURN:
-            corners.append((corner, t1, -t2))
+            corners.append((corner, t1, t2))
     return corners
 
 
@@ -247,20 +239,28 @@ def turn(t1: np.ndarray, t2: np.ndarray) -> float:
 
 def corner_fill(
     corner: np.ndarray,
-    along: np.ndarray,
-    across: np.ndarray,
+    incoming: np.ndarray,
+    outgoing: np.ndarray,
     spacing: float,
     layers: int,
     set_back: float,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Wall particles on a grid in the wedge behind a corner, at the layers' depths behind both
-    of its sides: corner + a along + b across, a and b in set_back + (0 .. layers-1) spacing
-    (a square grid for a square corner). Returns the corner, the positions and the layer of
-    each (the deeper of its two depths)."""
+    """Wall particles in the wedge behind a corner that neither side's layers cover: on the
+    incoming side's rows (corner + u incoming - v n_in, u and v in set_back + (0 .. layers-1)
+    spacing: a square grid for a square corner), past the corner along the incoming side and
+    short of it along the outgoing one, no deeper behind the outgoing side than its deepest
+    layer. Returns the corner, the positions and the layer of each (the deeper of its two
+    depths)."""
     depths = set_back + spacing * np.arange(layers)
-    a, b = np.meshgrid(depths, depths, indexing="ij")
-    positions = corner + a.ravel()[:, None] * along + b.ravel()[:, None] * across
-    return corner, positions, np.round((np.maximum(a, b).ravel() - set_back) / spacing)
+    u, v = (grid.ravel() for grid in np.meshgrid(depths, depths, indexing="ij"))
+    inward_in = np.array([-incoming[1], incoming[0]])
+    inward_out = np.array([-outgoing[1], outgoing[0]])
+    offsets = u[:, None] * incoming - v[:, None] * inward_in
+    behind_out = -(offsets @ inward_out)
+    inside = (offsets @ outgoing < 0.0) & (behind_out <= depths[-1] + 1e-9 * spacing)
+    depth = np.maximum(v, behind_out)[inside]
+    layer = np.minimum(np.round((depth - set_back) / spacing), layers - 1)
+    return corner, corner + offsets[inside], layer
 
 
 def build_lattice(

@@ -458,9 +458,11 @@ MLS_SINGULAR = 1e-3
 def _plane_moments(kernel, x, z, rho, m, kind, index, first, last, x0, z0, inv_h, r2_max):
     """The moments of :func:`_linear_fit` about (x0, z0) over the fluid particles j of
     ``index[first:last]`` within the support: A = sum_j (m_j/rho_j) W (1, s)(1, s)^T and
-    (m0, m1, m2) = sum_j m_j W (1, s), s = (r0 - r_j) / h."""
+    (m0, m1, m2) = sum_j m_j W (1, s), s = (r0 - r_j) / h; and the least and the largest of
+    their densities."""
     a00 = a01 = a02 = a11 = a12 = a22 = 0.0
     m0 = m1 = m2 = 0.0
+    lowest, highest = np.inf, -np.inf
     for k in range(first, last):
         j = np.uint64(index[k])
         dx, dz = x0 - x[j], z0 - z[j]
@@ -480,7 +482,9 @@ def _plane_moments(kernel, x, z, rho, m, kind, index, first, last, x0, z0, inv_h
         m0 += mw
         m1 += mw * sx
         m2 += mw * sz
-    return a00, a01, a02, a11, a12, a22, m0, m1, m2
+        lowest = min(lowest, rho[j])
+        highest = max(highest, rho[j])
+    return a00, a01, a02, a11, a12, a22, m0, m1, m2, lowest, highest
 
 
 @njit(cache=True, inline="always")
@@ -529,13 +533,22 @@ def _mls_density(pass_, physics, particles, start, index, rates, first, last):
         if kind[i] != FLUID:
             rho_filtered[i] = rho[i]
             continue
-        a00, a01, a02, a11, a12, a22, m0, m1, m2 = _plane_moments(
+        a00, a01, a02, a11, a12, a22, m0, m1, m2, _, _ = _plane_moments(
             physics.kernel, x, z, rho, m, kind, index, start[i], start[i + 1], x[i], z[i],
             inv_h, r2_max,
         )  # fmt: skip
         a00 += m[i] / rho[i] * w0  # i itself, at no offset
         m0 += m[i] * w0
         rho_filtered[i] = _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2)[0]
+
+
+# How far beyond the ghost node's value a wall's density may be continued, in units of the
+# spread of the densities it was fitted to. The spread of a hydrostatic profile over the
+# ghost's support is its slope times the support's height, which the continuation over twice
+# a wall particle's depth never exceeds by half; in a sheet of water two particles thick
+# running over a crest the plane's slope across the sheet is barely determined, and continued
+# over 7 dx to the deepest layer it gave a wall 1.37 rho0 (Saville configuration 1, dx 0.1 m).
+MIRROR_REACH = 2.0
 
 
 @particle_pass.implements(MirrorPass)
@@ -547,7 +560,9 @@ def _mirrored_density(pass_, physics, particles, start, index, rates, first, las
     profile, also where the kernel is cut by the free surface) and continued to b along the
     plane's slope: rho_b = rho_g + (r_b - r_g) . grad rho. English et al. correct the kernel
     sums with its gradients instead; both reproduce a linear density. A ghost node with no
-    fluid (a dry wall), or a density below rho0, gives rho0."""
+    fluid (a dry wall), or a density below rho0, gives rho0; rho_g is kept within the
+    densities it was fitted to, and rho_b within :data:`MIRROR_REACH` times their spread of
+    it."""
     x = particles.x
     z = particles.z
     rho = particles.rho
@@ -562,7 +577,7 @@ def _mirrored_density(pass_, physics, particles, start, index, rates, first, las
     for i in range(first, last):
         if kind[i] != WALL and kind[i] != PADDLE:
             continue
-        a00, a01, a02, a11, a12, a22, m0, m1, m2 = _plane_moments(
+        a00, a01, a02, a11, a12, a22, m0, m1, m2, lowest, highest = _plane_moments(
             physics.kernel, x, z, rho, m, kind, index, start[i], start[i + 1], x[i] + nx[i],
             z[i] + nz[i], inv_h, r2_max,
         )  # fmt: skip
@@ -570,8 +585,10 @@ def _mirrored_density(pass_, physics, particles, start, index, rates, first, las
             rho[i] = rho0
             continue
         rho_g, slope_x, slope_z = _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2)
+        rho_g = min(max(rho_g, lowest), highest)
         # the plane's offsets are r_g - r_j in units of h: r_g - r_b = (nx, nz)
-        rho[i] = max(rho0, rho_g + (slope_x * nx[i] + slope_z * nz[i]) * inv_h)
+        rho_b = rho_g + (slope_x * nx[i] + slope_z * nz[i]) * inv_h
+        rho[i] = max(rho0, min(rho_b, rho_g + MIRROR_REACH * (highest - lowest)))
 
 
 # Particles per task of the parallel driver: enough to amortise a task's taking its arrays out of
