@@ -545,9 +545,9 @@ def _mls_density(pass_, physics, particles, start, index, rates, first, last):
 # How far beyond the ghost node's value a wall's density may be continued, in units of the
 # spread of the densities it was fitted to. The spread of a hydrostatic profile over the
 # ghost's support is its slope times the support's height, which the continuation over twice
-# a wall particle's depth never exceeds by half; in a sheet of water two particles thick
-# running over a crest the plane's slope across the sheet is barely determined, and continued
-# over 7 dx to the deepest layer it gave a wall 1.37 rho0 (Saville configuration 1, dx 0.1 m).
+# a wall particle's depth never exceeds by half. Unbounded, the continuation over up to 7 dx
+# gave walls at a structure's face and crest 1.37 rho0 (Saville configuration 1, dx 0.1 m;
+# likely a plane barely determined across a sheet of water a few particles thick).
 MIRROR_REACH = 2.0
 
 
