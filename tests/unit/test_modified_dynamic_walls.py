@@ -164,4 +164,3 @@ def test_the_layers_behind_a_convex_corner_are_not_doubled(cases_dir) -> None:
     gaps = np.hypot(x[:, None] - x[None, :], z[:, None] - z[None, :])
     np.fill_diagonal(gaps, np.inf)
     assert gaps.min() >= 0.05 * (1 - 1e-9)
-
