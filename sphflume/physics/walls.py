@@ -94,6 +94,17 @@ def boundary_acceleration(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
 
 
 @fast_role
+def wall_pressure_term(walls, p_rho2_i, fluid_j):
+    """P_i / rho_i^2 as fluid particle i's pressure term takes it against neighbour j
+    (``fluid_j`` 1.0 for a fluid neighbour, 0.0 for a wall)."""
+
+
+@fast_role
+def reads_neighbour_kind(walls):
+    """Whether :func:`wall_pressure_term` needs to know which neighbours are fluid."""
+
+
+@fast_role
 def dry_density_rate(walls, rho_i):
     """Density rate of a wall particle i with no fluid within its kernel support."""
 
@@ -171,6 +182,32 @@ def _dynamic_density(walls, kind_i):
 @boundary_acceleration.implements(ModifiedDynamicWalls)
 def _dynamic_force(walls, kind_j, dx, dz, du, dw, nx_j, nz_j, z_i):
     return 0.0, 0.0
+
+
+@wall_pressure_term.implements(RepulsiveWalls)
+@wall_pressure_term.implements(DynamicWalls)
+def _own_pressure(walls, p_rho2_i, fluid_j):
+    return p_rho2_i
+
+
+@reads_neighbour_kind.implements(RepulsiveWalls)
+@reads_neighbour_kind.implements(DynamicWalls)
+def _no_kind(walls):
+    return False
+
+
+@wall_pressure_term.implements(ModifiedDynamicWalls)
+def _no_tension_against_a_wall(walls, p_rho2_i, fluid_j):
+    # a fluid particle in tension (a thin sheet, a jet) would pull itself onto a wall whose
+    # density, the water's beside it, is held at rho0: a sheet falling down the Saville crest's
+    # back wall went through it, and without this Saville configuration 1 at dx 0.1 m stopped
+    # at t = 14.7 s (with it, 25 s and more)
+    return fluid_j * p_rho2_i + (1.0 - fluid_j) * max(p_rho2_i, 0.0)
+
+
+@reads_neighbour_kind.implements(ModifiedDynamicWalls)
+def _reads_kind(walls):
+    return True
 
 
 @dry_density_rate.implements(DynamicWalls)

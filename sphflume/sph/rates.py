@@ -33,6 +33,8 @@ from sphflume.physics.walls import (
     dry_density_rate,
     evolves_density,
     interacts_as_fluid,
+    reads_neighbour_kind,
+    wall_pressure_term,
     wall_reach2,
 )
 from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
@@ -287,6 +289,7 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
     strain = uses_strain_rate(physics.turbulence)
     sound = uses_sound_speed(physics.viscosity)
     diffusion = diffuses(physics.diffusion)
+    kinds = reads_neighbour_kind(physics.walls)
     most = 0
     for i in range(first, last):
         most = max(most, start[i + 1] - start[i])
@@ -305,7 +308,7 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
             txx_i, txz_i, tzz_i = txx[i], txz[i], tzz[i]
             first_pair = start[i]
             count = start[i + 1] - first_pair
-            fluid_mask = diffusion or not moves
+            fluid_mask = diffusion or kinds or not moves
             for k in range(count):
                 j = np.uint64(index[first_pair + k])
                 dx, dz = x_i - x[j], z_i - z[j]
@@ -345,7 +348,12 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
                     mu = abs(physics.h * vr / (r2 + physics.eta2))
                     pmu[k] = mu if inside else 0.0
                     # m_j (P_i/rho_i^2 + P_j/rho_j^2) F_ij
-                    pressure_ij = m_j * (p_rho2_i + pp[k]) * F
+                    p_term_i = (
+                        wall_pressure_term(physics.walls, p_rho2_i, pfluid[k])
+                        if kinds
+                        else p_rho2_i
+                    )
+                    pressure_ij = m_j * (p_term_i + pp[k]) * F
                     c_j = pc[k] if sound else 0.0
                     vx, vz = viscous_acceleration(
                         physics.viscosity, du, dw, dx, dz, r2, F, rho_i, rho_j, c_i, c_j, m_j
