@@ -290,11 +290,13 @@ def cpu(record: dict) -> str:
 
 
 def integrator(summary: dict) -> str:
-    """The run's integrator, in words."""
+    """The run's integrator, in words (and its walls where they are not the dynamic ones)."""
     numerics = summary["inputs"]["numerics"]
     name = numerics.get("integrator", "predictor_corrector").replace("_", "-")
     cfl = numerics.get("cfl", 0.2)
-    return name if cfl == 0.2 else f"{name}, CFL {cfl:g}"
+    name = name if cfl == 0.2 else f"{name}, CFL {cfl:g}"
+    walls = summary["inputs"].get("walls", {}).get("kind", "dynamic")
+    return name if walls == "dynamic" else f"{name}, {walls.replace('_', ' ')} walls"
 
 
 def _fall(balance: dict) -> float:
