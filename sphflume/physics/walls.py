@@ -199,9 +199,9 @@ def _no_kind(walls):
 @wall_pressure_term.implements(ModifiedDynamicWalls)
 def _no_tension_against_a_wall(walls, p_rho2_i, fluid_j):
     # a fluid particle in tension (a thin sheet, a jet) would pull itself onto a wall whose
-    # density, the water's beside it, is held at rho0: a sheet falling down the Saville crest's
-    # back wall went through it, and without this Saville configuration 1 at dx 0.1 m stopped
-    # at t = 14.7 s (with it, 25 s and more)
+    # density, the water's beside it, is held at rho0: in Saville configuration 1 at dx 0.1 m
+    # and c0 = 20 sqrt(gH) a sheet falling down the crest's back wall went through it. It does
+    # not make these walls fit for a structure yet (README, "Known limitations")
     return fluid_j * p_rho2_i + (1.0 - fluid_j) * max(p_rho2_i, 0.0)
 
 
