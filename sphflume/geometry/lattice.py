@@ -177,8 +177,8 @@ def wall_particles(
                 fills.append(corner_fill(corner, incoming, outgoing, spacing, layers, set_back))
         for layer in range(layers):
             depth = set_back + layer * spacing
-            normals = line_normals
-            parts.append((points - depth * normals, normals, line.kind, layer, 2 * depth * normals))
+            mirrors = 2 * depth * line_normals
+            parts.append((points - depth * line_normals, line_normals, line.kind, layer, mirrors))
         for corner, fill, fill_layers in fills:
             bisector = (corner - fill) / np.hypot(*(corner - fill).T)[:, None]
             parts.append((fill, bisector, line.kind, fill_layers, 2.0 * (corner - fill)))

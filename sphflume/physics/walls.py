@@ -235,8 +235,9 @@ def ghost_nodes(x, z, kind, nx, nz):
     (:class:`ModifiedDynamicWalls`); NaN (no node) for every other particle."""
     import numpy as np
 
-    wall = kind != FLUID
-    wall &= kind <= 2  # sphflume.geometry.lattice's WALL, PADDLE; not a retired particle
+    from sphflume.geometry.lattice import PADDLE, WALL
+
+    wall = (kind == WALL) | (kind == PADDLE)  # not a retired particle
     qx = np.where(wall, x + nx, np.nan)
     qz = np.where(wall, z + nz, np.nan)
     return qx, qz

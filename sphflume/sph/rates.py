@@ -20,6 +20,7 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from sphflume.geometry.lattice import FLUID, PADDLE, WALL
 from sphflume.physics.density import density_diffusion, diffuses
 from sphflume.physics.eos import pressure_and_sound_speed
 from sphflume.physics.viscosity import (
@@ -40,8 +41,6 @@ from sphflume.physics.walls import (
 from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
 from sphflume.sph.terms import FAST_MATH, fast_role
 from sphflume.threads import CHUNK_BLOCKS, scheduled
-
-FLUID, WALL, PADDLE = 0, 1, 2  # sphflume.geometry.lattice's kinds
 
 
 class Physics(NamedTuple):
@@ -348,11 +347,8 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
                     mu = abs(physics.h * vr / (r2 + physics.eta2))
                     pmu[k] = mu if inside else 0.0
                     # m_j (P_i/rho_i^2 + P_j/rho_j^2) F_ij
-                    p_term_i = (
-                        wall_pressure_term(physics.walls, p_rho2_i, pfluid[k])
-                        if kinds
-                        else p_rho2_i
-                    )
+                    # (pfluid is gathered only where the walls read it, ``kinds``)
+                    p_term_i = wall_pressure_term(physics.walls, p_rho2_i, pfluid[k])
                     pressure_ij = m_j * (p_term_i + pp[k]) * F
                     c_j = pc[k] if sound else 0.0
                     vx, vz = viscous_acceleration(
