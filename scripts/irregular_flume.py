@@ -53,6 +53,7 @@ RUNS = {
     "beach_dx0.015": (BEACH, FINER),
     "wall_mdbc": (MODIFIED_WALLS,),
     "beach_mdbc": (BEACH, MODIFIED_WALLS),
+    "wall_mdbc_dx0.015": (FINER, MODIFIED_WALLS),
 }
 
 
