@@ -216,9 +216,10 @@ def run_and_keep(
 ) -> str:
     """Run ``case`` with ``overrides`` as ``name`` into ``folders[0] / name`` (recorded, see
     :func:`run_recorded`) and keep ``kept_files`` of it in ``folders[1] / name`` once it is
-    complete (with ``keep_stopped`` also when it stopped early: what it measured then outlives
-    runs/, its checkpoint does not); a run kept complete is not run again, an interrupted one
-    goes on from its checkpoint (:func:`resumes`). Returns a line for the console."""
+    complete (with ``keep_stopped`` also when it stopped early, unless a kept run reached
+    further: what it measured then outlives runs/, its checkpoint does not); a run kept
+    complete is not run again, an interrupted one goes on from its checkpoint
+    (:func:`resumes`). Returns a line for the console."""
     import sys
 
     out_root, kept_root = folders
@@ -234,9 +235,24 @@ def run_and_keep(
     code = run_recorded(command, out, log, root, keep_record=resumed)
     if code == REFUSED:  # nothing ran: what out holds was kept (or not) when it ran
         return f"{name}: refused, {_last_error(log)} (see {log.relative_to(root)})"
-    if completed(out) or (keep_stopped and (out / "summary.json").exists()):
+    if completed(out):
+        keep_files(out, kept_root / name, kept_files)
+    elif keep_stopped and (out / "summary.json").exists():
+        kept, reached = _reached(kept_root / name), _reached(out)
+        if reached < kept:  # a shorter stop must not replace a longer one (the page shows it)
+            return f"{name}: exit {code}, stopped at t = {reached:g} s, not kept (kept: {kept:g} s)"
         keep_files(out, kept_root / name, kept_files)
     return f"{name}: exit {code}"
+
+
+def _reached(folder: Path) -> float:
+    """How far the run in ``folder`` simulated (s); 0 where it holds none."""
+    import json
+
+    path = folder / "summary.json"
+    if not path.exists():
+        return 0.0
+    return float(json.loads(path.read_text(encoding="utf-8")).get("simulated_time_s", 0.0))
 
 
 def _last_error(log: Path) -> str:

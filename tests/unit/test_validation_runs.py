@@ -89,6 +89,32 @@ def test_a_refused_resumption_leaves_the_record_and_the_kept_files_as_they_were(
     assert not (kept_root / "sea").exists()
 
 
+def test_a_stopped_run_replaces_a_kept_one_only_when_it_reached_further(
+    runs, tmp_path, monkeypatch
+):
+    out_root, kept_root = tmp_path / "out", tmp_path / "kept"
+    kept = kept_root / "sea"
+    kept.mkdir(parents=True)
+    stopped_at = {"value": 86.0}
+
+    def stopped_run(command, out, log, root, keep_record=False):
+        out.mkdir(parents=True, exist_ok=True)
+        summary = {"status": "stopped", "simulated_time_s": stopped_at["value"]}
+        (out / "summary.json").write_text(json.dumps(summary), encoding="utf-8")
+        return 130
+
+    monkeypatch.setattr(runs, "run_recorded", stopped_run)
+    previous = json.dumps({"status": "stopped", "simulated_time_s": 355.0})
+    (kept / "summary.json").write_text(previous, encoding="utf-8")
+    run = ("case.toml", "sea", [], 1, (out_root, kept_root), ("summary.json",), tmp_path)
+    line = runs.run_and_keep(*run, keep_stopped=True)
+    assert "not kept (kept: 355 s)" in line
+    assert (kept / "summary.json").read_text(encoding="utf-8") == previous
+    stopped_at["value"] = 360.0
+    assert runs.run_and_keep(*run, keep_stopped=True) == "sea: exit 130"
+    assert json.loads((kept / "summary.json").read_text())["simulated_time_s"] == 360.0
+
+
 # a stand-in for `sphflume run`: marks that it started, and on SIGINT that it stopped (as a
 # run checkpoints), exit 130
 _RUN = """
