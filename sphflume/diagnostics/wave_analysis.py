@@ -152,6 +152,12 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
         entry["window"]["waves"] = list(analysis.waves)
     entry["target"] = target(setup)
     inside = (t >= t0) & (t <= t1)
+    if np.count_nonzero(inside) < 2:  # a run stopped before the window: nothing to analyse
+        entry["error"] = (
+            f"the record ends at t = {float(t[-1]) if t.size else 0.0:.4g} s, before the "
+            f"window from t = {t0:.4g} s holds two samples"
+        )
+        return entry
     records = np.array([gauges.column(name)[inside] for name in analysis.gauges])
     frequencies = band(setup)
     segment = segment_seconds(setup, analysis, float(np.ptp(t[inside])) if inside.any() else 0.0)

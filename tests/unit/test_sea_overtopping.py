@@ -112,3 +112,19 @@ def test_a_window_of_waves_runs_from_up_crossing_to_up_crossing(tmp_path) -> Non
     setup = build_setup(read_case(CASE, ["run.duration=420.0", too_many]))
     (entry,) = wave_analysis_block(setup, gauges)
     assert "the window needs 5000" in entry["error"]
+
+
+def test_a_run_stopped_before_the_window_gets_an_error_not_a_traceback(tmp_path) -> None:
+    """A run that went unstable at t = 4 s, before the window's start: its summary says so."""
+    from sphflume.diagnostics.wave_analysis import wave_analysis_block
+
+    setup = build_setup(read_case(CASE, ["run.duration=420.0"]))
+    early = CsvSeries(tmp_path / "early.csv", ["t", "toe", "toe_b", "toe_c"], "synthetic")
+    t = np.arange(0.0, 4.0, 0.05)
+    early.extend(np.column_stack([t, 0.01 * np.sin(t), 0.01 * np.cos(t), 0.0 * t]))
+    (entry,) = wave_analysis_block(setup, early)
+    assert entry["error"].startswith("the record ends at t = 3.95 s, before the window")
+    t = early.column("t")
+    volume = 0.0 * t
+    block = line_summary(setup, np.column_stack([t, volume, volume]), early)
+    assert "target sea" in block["sea"]["source"]
