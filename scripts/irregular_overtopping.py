@@ -29,7 +29,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 
-from validation_runs import completed, page_header, run_and_keep, run_named_then_write  # noqa: E402
+from validation_runs import (  # noqa: E402
+    completed,
+    page_header,
+    reached,
+    run_and_keep,
+    run_named_then_write,
+)
 
 OUT = ROOT / "runs" / "irregular_overtopping"
 PAGE = ROOT / "docs" / "validation" / "irregular_overtopping.md"
@@ -51,9 +57,10 @@ def run(name: str, threads: int) -> str:
 
 
 def folder(name: str) -> Path:
-    """Where a run's results are: kept once complete; else the run going on in runs/, else
-    what a stopped run left kept (a session may end before a long sea does)."""
-    if completed(KEPT / name) or not (OUT / name / "summary.json").exists():
+    """Where a run's results are: kept once complete; else the run in runs/ (going on, or
+    stopped) where it reached further than what a stopped run left kept (a session may end
+    before a long sea does), else the kept one."""
+    if completed(KEPT / name) or reached(OUT / name) <= reached(KEPT / name):
         return KEPT / name
     return OUT / name
 

@@ -238,14 +238,14 @@ def run_and_keep(
     if completed(out):
         keep_files(out, kept_root / name, kept_files)
     elif keep_stopped and (out / "summary.json").exists():
-        kept, reached = _reached(kept_root / name), _reached(out)
-        if reached < kept:  # a shorter stop must not replace a longer one (the page shows it)
-            return f"{name}: exit {code}, stopped at t = {reached:g} s, not kept (kept: {kept:g} s)"
+        kept, stopped = reached(kept_root / name), reached(out)
+        if stopped < kept:  # a shorter stop must not replace a longer one (the page shows it)
+            return f"{name}: exit {code}, stopped at t = {stopped:g} s, not kept (kept: {kept:g} s)"
         keep_files(out, kept_root / name, kept_files)
     return f"{name}: exit {code}"
 
 
-def _reached(folder: Path) -> float:
+def reached(folder: Path) -> float:
     """How far the run in ``folder`` simulated (s); 0 where it holds none."""
     import json
 

@@ -106,6 +106,21 @@ def test_a_run_stopped_after_its_waves_shows_them_and_where_it_stopped(
     assert row.count("|") == header.count("|")
 
 
+def test_the_page_shows_the_run_that_reached_further(script, tmp_path, monkeypatch):
+    """A rerun in runs/ stopped short of a kept stopped run does not take its row."""
+    monkeypatch.setattr(script, "KEPT", tmp_path / "kept")
+    monkeypatch.setattr(script, "OUT", tmp_path / "out")
+    longer = _summary("interrupted") | {"simulated_time_s": 355.0}
+    _write(tmp_path / "kept" / "lnec", longer)
+    _write(tmp_path / "out" / "lnec", _summary("interrupted") | {"simulated_time_s": 86.0})
+    assert script.folder("lnec") == tmp_path / "kept" / "lnec"
+    assert "interrupted at t = 355.0 s" in script.page()
+    (tmp_path / "out" / "lnec" / "summary.json").write_text(
+        json.dumps(_summary("interrupted") | {"simulated_time_s": 360.0}), encoding="utf-8"
+    )
+    assert script.folder("lnec") == tmp_path / "out" / "lnec"
+
+
 def test_the_committed_page_has_each_kept_runs_row(script):
     """A kept run's row on the committed page is what its kept summary gives (the page and the
     kept series cannot drift apart)."""
