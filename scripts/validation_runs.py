@@ -97,7 +97,7 @@ def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) 
     and the script's description (its docstring's second paragraph)."""
     from bench import machine
 
-    info = machine((str(page_path.relative_to(root)),))
+    info = machine(RESULTS)  # another page being rewritten is no change to the code
     return [
         f"# {title}",
         "",
