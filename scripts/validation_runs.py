@@ -196,12 +196,17 @@ def run_facts(folder: Path) -> tuple[dict, dict]:
     }
 
 
-def completed(folder: Path) -> bool:
-    """Whether ``folder`` holds a run that reached its duration."""
+def _summary(folder: Path) -> dict:
+    """The summary of the run in ``folder``; empty where it holds none."""
     import json
 
     path = folder / "summary.json"
-    return path.exists() and json.loads(path.read_text(encoding="utf-8"))["status"] == "completed"
+    return json.loads(path.read_text(encoding="utf-8")) if path.exists() else {}
+
+
+def completed(folder: Path) -> bool:
+    """Whether ``folder`` holds a run that reached its duration."""
+    return _summary(folder).get("status") == "completed"
 
 
 def run_and_keep(
@@ -247,12 +252,7 @@ def run_and_keep(
 
 def reached(folder: Path) -> float:
     """How far the run in ``folder`` simulated (s); 0 where it holds none."""
-    import json
-
-    path = folder / "summary.json"
-    if not path.exists():
-        return 0.0
-    return float(json.loads(path.read_text(encoding="utf-8")).get("simulated_time_s", 0.0))
+    return float(_summary(folder).get("simulated_time_s", 0.0))
 
 
 def _last_error(log: Path) -> str:

@@ -160,7 +160,7 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
         return entry
     records = np.array([gauges.column(name)[inside] for name in analysis.gauges])
     frequencies = band(setup)
-    segment = segment_seconds(setup, analysis, float(np.ptp(t[inside])) if inside.any() else 0.0)
+    segment = segment_seconds(setup, analysis, float(np.ptp(t[inside])))
     try:
         spectra = [welch_spectrum(t[inside], r, segment) for r in records]
     except ValueError as error:
