@@ -127,8 +127,6 @@ def page() -> str:
     lines = page_header(
         "The absorber's gauge and the piston's evanescent modes (linear theory)",
         "absorber_evanescent.py",
-        PAGE,
-        ROOT,
         __doc__,
     ).copy()
     lines[2] = lines[2].replace(" --collect", "")

@@ -74,7 +74,7 @@ def measured(folder: Path) -> dict:
 
 def page() -> str:
     lines = page_header(
-        "An irregular sea in a flat flume (issue 16)", "irregular_flume.py", PAGE, ROOT, __doc__
+        "An irregular sea in a flat flume (issue 16)", "irregular_flume.py", __doc__
     )
     lines += [
         "| run | dx (m) | particles | wall time (s) | CPU, commit | window (s) | "

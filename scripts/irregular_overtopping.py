@@ -3,12 +3,13 @@
 Each case is run as shipped: cases/saville/config1_irregular.toml (Saville configuration 1,
 JONSWAP Hm0 = 1.0 m, Tp = 4.73 s, gamma 3.3, dx 0.1 m, 460 s) and
 cases/lnec_seawall_irregular.toml (the LNEC seawall flume, Hm0 = 0.40 m, Tp = 3.79 s, gamma
-3.3, dx 0.04 m, 400 s), both with an absorbing piston, a draining basin and a three-gauge array
-at the toe. From each run's summary: the incident sea at the toe (Mansard & Funke split at the
-array's first gauge: Hm0, Tm-1,0, the reflection coefficient), the mean overtopping discharge
-q over the toe analysis's window, Q* = q / sqrt(g Hm0^3), the proportion of overtopping waves
-Pov and EurOtop 2018's Q* from the same Hm0 and Tm-1,0 (eqs. 5.10 and 5.11, mean-value
-approach), side by side.
+3.3, dx 0.04 m, 400 s), both with an absorbing piston, a basin that drains and returns its
+water in front of the paddle (the still-water level holds) and a three-gauge array at the toe.
+From each run's summary: the incident sea at the toe (Mansard & Funke split at the array's
+first gauge: Hm0, Tm-1,0, the reflection coefficient), the mean overtopping discharge q over
+the toe analysis's window, Q* = q / sqrt(g Hm0^3), the proportion of overtopping waves Pov and
+EurOtop 2018's Q* from the same Hm0 and Tm-1,0 (eqs. 5.10 and 5.11, mean-value approach), side
+by side.
 
     python scripts/irregular_overtopping.py [--runs saville1,lnec] [--jobs 2]   # into runs/
     python scripts/irregular_overtopping.py --collect                           # the page
@@ -118,8 +119,6 @@ def page() -> str:
     lines = page_header(
         "Irregular seas over a structure, end to end (issue 16)",
         "irregular_overtopping.py",
-        PAGE,
-        ROOT,
         __doc__,
     )
     lines += [

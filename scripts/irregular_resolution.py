@@ -335,8 +335,6 @@ def page() -> str:
     lines = page_header(
         "Where the irregular flume's sea loses its height (issue 16)",
         "irregular_resolution.py",
-        PAGE,
-        ROOT,
         __doc__,
     )
     runs = [(name, folder) for name, folder in _runs() if completed(folder)]

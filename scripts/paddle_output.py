@@ -138,8 +138,6 @@ def page() -> str:
     lines = page_header(
         "The SPH piston's wave near the paddle (absorption on and off)",
         "paddle_output.py",
-        PAGE,
-        ROOT,
         __doc__,
     )
     k = wavenumber(PERIOD, DEPTH)

@@ -478,7 +478,7 @@ def paddle_figure(runs: list[Path]) -> list[str]:
 
 def page() -> str:
     title = "Saville overtopping over 20 waves (issue 15)"
-    lines = page_header(title, "saville_long_runs.py", PAGE, ROOT, __doc__)
+    lines = page_header(title, "saville_long_runs.py", __doc__)
     lines += ["## All runs", "", *window_table(), ""]
     lines += ["## Variants against the run they vary", "", *variant_table(), ""]
     lines += paddle_figure(kept_runs())

@@ -144,7 +144,7 @@ def page() -> str:
     splits = {order: analyse(OUT / f"order{order}", numbers) for order in ORDERS}
     title = "Second-order generation at the piston (issue 15)"
     lines = [
-        *page_header(title, "second_order_generation.py", PAGE, ROOT, __doc__),
+        *page_header(title, "second_order_generation.py", __doc__),
         "| run | commit | steps | wall time (s) | threads | status |",
         "|---|---|---|---|---|---|",
     ]

@@ -92,7 +92,7 @@ def gauges_override(gauges: list[tuple[str, float]]) -> str:
     return "gauges=[" + ", ".join(f'{{name="{name}", x={x}}}' for name, x in gauges) + "]"
 
 
-def page_header(title: str, script: str, page_path: Path, root: Path, doc: str) -> list[str]:
+def page_header(title: str, script: str, doc: str) -> list[str]:
     """A page's title and its first paragraph: the command, the commit and CPU that wrote it,
     and the script's description (its docstring's second paragraph)."""
     from bench import machine
