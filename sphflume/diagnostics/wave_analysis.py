@@ -147,10 +147,6 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
             )
             return entry
         t0, t1 = float(crossings[first - 1]), float(crossings[last])
-    entry["window"] = {"t_start_s": t0, "t_end_s": min(t1, float(t[-1]))}
-    if analysis.waves is not None:
-        entry["window"]["waves"] = list(analysis.waves)
-    entry["target"] = target(setup)
     inside = (t >= t0) & (t <= t1)
     if np.count_nonzero(inside) < 2:  # a run stopped before the window: nothing to analyse
         entry["error"] = (
@@ -158,6 +154,10 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
             f"window from t = {t0:.4g} s holds two samples"
         )
         return entry
+    entry["window"] = {"t_start_s": t0, "t_end_s": min(t1, float(t[-1]))}
+    if analysis.waves is not None:
+        entry["window"]["waves"] = list(analysis.waves)
+    entry["target"] = target(setup)
     records = np.array([gauges.column(name)[inside] for name in analysis.gauges])
     frequencies = band(setup)
     segment = segment_seconds(setup, analysis, float(np.ptp(t[inside])))

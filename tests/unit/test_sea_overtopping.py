@@ -124,6 +124,7 @@ def test_a_run_stopped_before_the_window_gets_an_error_not_a_traceback(tmp_path)
     early.extend(np.column_stack([t, 0.01 * np.sin(t), 0.01 * np.cos(t), 0.0 * t]))
     (entry,) = wave_analysis_block(setup, early)
     assert entry["error"].startswith("the record ends at t = 3.95 s, before the window")
+    assert "window" not in entry  # no window that ends before it starts
     t = early.column("t")
     volume = 0.0 * t
     block = line_summary(setup, np.column_stack([t, volume, volume]), early)
