@@ -123,7 +123,7 @@ def measure(scene: Scene, steps: int, repeats: int) -> dict:
     k = times.index(statistics.median_low(times))  # the median run, all numbers from it
     p = model.particles
     n = int(p.x.size)
-    start, index = model.neighbours.update(p.x, p.z)
+    start, index = model.neighbour_list(p)
     i = np.repeat(np.arange(n), np.diff(start))
     j = index.astype(np.int64)
     r2 = (p.x[i] - p.x[j]) ** 2 + (p.z[i] - p.z[j]) ** 2

@@ -127,7 +127,7 @@ def profile(
         evaluations = model.force_evaluations - evaluations0
         builds = model.neighbours.builds - builds0
         p = model.particles
-        start, index = model.neighbours.update(p.x, p.z)
+        start, index = model.neighbour_list(p)
         j = index.astype(np.int64)
         i = np.repeat(np.arange(p.x.size), np.diff(start))
         support = support_radius(model.physics.kernel)

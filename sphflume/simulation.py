@@ -43,7 +43,7 @@ from sphflume.compile_cache import NotCached, compiling_refused
 from sphflume.diagnostics.probes import WaveGauges
 from sphflume.diagnostics.recorder import Recorder
 from sphflume.diagnostics.wave_analysis import wave_analysis_block, wave_analysis_line
-from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED
+from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED, WALL
 from sphflume.output.paraview_state import write_paraview_state
 from sphflume.output.progress_log import progress_log
 from sphflume.output.summary import write_json
@@ -160,10 +160,15 @@ class Model:
         self.neighbours.invalidate()  # the list is of particle numbers
         self.rates_current = False  # whether self.rates are those of the present state
 
-    def _neighbours(self, particles: Particles) -> tuple[np.ndarray, np.ndarray]:
+    def neighbour_list(self, particles: Particles) -> tuple[np.ndarray, np.ndarray]:
         """The neighbour list at these positions: one list serves both evaluations of a step
-        and the steps after, until some particle has moved half the skin."""
-        return self.neighbours.update(particles.x, particles.z)
+        and the steps after, until some particle has moved half the skin. It holds no pair of
+        two fixed wall particles: no term has one (a wall's density answers the fluid alone),
+        and they are about a tenth of a flume's pairs."""
+        return self.neighbours.update(particles.x, particles.z, self._fixed_walls)
+
+    def _fixed_walls(self) -> np.ndarray:
+        return self.particles.kind == WALL
 
     def _ghost_list(self, particles: Particles) -> tuple[np.ndarray, np.ndarray] | None:
         """The ghost list at these positions (after :meth:`_neighbours`), or None: no
@@ -327,7 +332,7 @@ class Model:
 
     def filter_density(self) -> None:
         """The case's density filter (Shepard or MLS) on the present state."""
-        start, index = self._neighbours(self.particles)
+        start, index = self.neighbour_list(self.particles)
         filter_density(
             self.density_filter[0], self.physics, self.particles, start, index, self.rates
         )
@@ -344,7 +349,7 @@ class Model:
         if self.density_filter and self.steps > 0 and self.steps % self.density_filter[1] == 0:
             self.filter_density()
         if self.scheme.evaluations == 2 or self.fresh or not self.rates_current:
-            start, index = self._neighbours(p)
+            start, index = self.neighbour_list(p)
             self.rates = evaluate_rates(
                 self.physics, p, start, index, self.rates, fresh=self.fresh,
                 ghosts=self._ghost_list(p),
@@ -364,7 +369,7 @@ class Model:
         rho0 = self.physics.eos.rho0
         scheme.predict(p, self.rates, dt, self.evolves, rho0, predicted)
         self._place_paddle(predicted, t + scheme.evaluated_at * dt)
-        start, index = self._neighbours(predicted)
+        start, index = self.neighbour_list(predicted)
         self.rates = evaluate_rates(
             self.physics, predicted, start, index, self.rates, fresh=False,
             ghosts=self._ghost_list(predicted),

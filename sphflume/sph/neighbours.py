@@ -47,6 +47,7 @@ __all__ = [
     "cell_indices",
     "cell_order",
     "make_cell_grid",
+    "without_fixed_pairs",
 ]
 
 # A grid this large means a cell size far too small for the box (or a runaway box): refuse it
@@ -289,7 +290,8 @@ def build_neighbour_list(
 
     Particle j != i is a neighbour of i when ``(x_i - x_j)^2 + (z_i - z_j)^2 < radius^2``; the
     relation is symmetric. Positions outside the grid are clamped into edge cells (still found
-    correctly); NaN positions have no neighbours and are nobody's neighbour.
+    correctly); NaN positions have no neighbours and are nobody's neighbour. See
+    :func:`without_fixed_pairs` for a list without the pairs of fixed walls.
 
     Parameters
     ----------
@@ -341,6 +343,32 @@ def build_neighbour_list(
             start[i], start[i + 1],
         )  # fmt: skip
     return start, index
+
+
+@njit(parallel=True, cache=True)
+def without_fixed_pairs(
+    start: np.ndarray, index: np.ndarray, fixed: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The CSR list ``(start, index)`` without the pairs of two ``fixed`` particles (those that
+    never move and whose sums need no pair with each other: a fixed wall's), every other pair
+    kept in its place. A pass of its own after the search rather than a test in it: the
+    search's loops stay those of every particle, and only the fixed ones' rows are scanned."""
+    n = start.size - 1
+    counts = np.empty(n, dtype=np.int64)
+    for i in prange(n):
+        counts[i] = start[i + 1] - start[i]
+        if fixed[i]:
+            for k in range(start[i], start[i + 1]):
+                counts[i] -= fixed[np.uint64(index[k])]
+    kept_start = _offsets(counts)
+    kept = np.empty(kept_start[n], dtype=np.int32)
+    for i in prange(n):
+        slot = kept_start[i]
+        for k in range(start[i], start[i + 1]):
+            j = index[k]
+            kept[slot] = j
+            slot += not (fixed[i] and fixed[np.uint64(j)])
+    return kept_start, kept
 
 
 @njit(cache=True)
@@ -405,6 +433,7 @@ def _two_largest_moves(x: np.ndarray, z: np.ndarray, x0: np.ndarray, z0: np.ndar
 
 
 _scheduled_build = scheduled(CHUNK_PARTICLES, build_neighbour_list)
+_scheduled_without_fixed_pairs = scheduled(CHUNK_PARTICLES, without_fixed_pairs)
 
 
 class VerletList:
@@ -455,14 +484,25 @@ class VerletList:
         """Forget the list: the next :meth:`update` rebuilds it."""
         self._x0 = self._z0 = None
 
-    def update(self, x: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(start, index)`` valid at positions (x, z), rebuilt first if it could miss a pair."""
+    def update(
+        self,
+        x: np.ndarray,
+        z: np.ndarray,
+        fixed: Callable[[], np.ndarray] | None = None,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(start, index)`` valid at positions (x, z), rebuilt first if it could miss a pair;
+        ``fixed()`` gives, when it is rebuilt, the particles whose pairs with each other are
+        left out (:func:`without_fixed_pairs`)."""
         if (
             self._x0 is None
             or self._x0.size != x.size
             or not _two_largest_moves(x, z, self._x0, self._z0) < self._safe_moves
         ):
             self._start, self._index = _scheduled_build(self.grid, x, z, self.radius + self.skin)
+            if fixed is not None:
+                self._start, self._index = _scheduled_without_fixed_pairs(
+                    self._start, self._index, fixed()
+                )
             self._x0, self._z0 = x.copy(), z.copy()
             self.builds += 1
         return self._start, self._index

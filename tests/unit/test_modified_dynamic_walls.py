@@ -42,7 +42,7 @@ def mirrored(model, fluid_rho) -> np.ndarray:
     p = model.particles
     fluid = p.kind == FLUID
     p.rho[fluid] = fluid_rho(p.z[fluid])
-    start, index = model._neighbours(p)
+    start, index = model.neighbour_list(p)
     ghosts = model._ghost_list(p)
     run_pass(MirrorPass(), model.physics, p, *ghosts, model.rates)
     return p.rho

@@ -18,6 +18,7 @@ from sphflume.sph.neighbours import (
     cell_indices,
     cell_order,
     make_cell_grid,
+    without_fixed_pairs,
 )
 from tests import naive
 
@@ -305,3 +306,21 @@ def test_verlet_list_is_rebuilt_only_when_two_moves_add_up_to_the_skin() -> None
     moved[3] = np.nan
     verlet.update(moved, z)
     assert verlet.builds == 4
+
+
+def test_pairs_of_two_fixed_particles_are_left_out() -> None:
+    """``fixed`` drops exactly the pairs of two fixed particles, and keeps every other pair in
+    its place in the list."""
+    rng = np.random.default_rng(5)
+    x, z = rng.uniform(0.0, 1.0, 400), rng.uniform(0.0, 0.5, 400)
+    fixed = rng.uniform(size=400) < 0.3
+    grid = make_cell_grid(0.0, 1.0, 0.0, 0.5, 0.1)
+    start, index = build_neighbour_list(grid, x, z, 0.1)
+    start_f, index_f = without_fixed_pairs(start, index, fixed)
+    dropped = 0
+    for i in range(x.size):
+        row = index[start[i] : start[i + 1]]
+        kept = row[~(fixed[i] & fixed[row])]
+        np.testing.assert_array_equal(index_f[start_f[i] : start_f[i + 1]], kept)
+        dropped += row.size - kept.size
+    assert dropped > 0

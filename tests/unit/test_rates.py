@@ -26,7 +26,7 @@ from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
 from sphflume.sph.kernels import make_kernel
-from sphflume.sph.neighbours import build_neighbour_list, make_cell_grid
+from sphflume.sph.neighbours import build_neighbour_list, make_cell_grid, without_fixed_pairs
 from sphflume.sph.rates import (
     Particles,
     Physics,
@@ -266,6 +266,34 @@ def test_a_neighbour_list_with_a_skin_gives_the_same_rates(
     shepard_filter(physics, shepard_exact, *neighbours(shepard_exact), allocate_rates(x.size))
     shepard_filter(physics, particles, start, index, skinned)
     np.testing.assert_allclose(particles.rho, shepard_exact.rho, rtol=1e-13)
+
+
+@pytest.mark.parametrize(("kernel", "viscosity", "walls", "delta"), COMBOS[:4], ids=COMBO_IDS[:4])
+def test_a_list_without_pairs_of_fixed_walls_gives_the_same_rates(
+    kernel: str, viscosity: str, walls: str, delta: bool
+) -> None:
+    """The simulation's list leaves out the pairs of two fixed wall particles (kind 1): no
+    term has one. The fluid's lists are unchanged, and so are its rates, to the bit; a wall's
+    sums lose only zeros (and may add them in another order)."""
+    scene = make_scene(walls, seed=9)
+    physics, _ = make_terms(kernel, viscosity, walls, delta)
+    exact = solver_rates(physics, scene)
+    particles = particles_of(scene)
+    x, z = particles.x, particles.z
+    grid = make_cell_grid(x.min(), x.max(), z.min(), z.max(), REACH)
+    start, index = without_fixed_pairs(*build_neighbour_list(grid, x, z, REACH), scene.kind == 1)
+    assert index.size < neighbours(particles)[1].size  # the scene has such pairs
+    without = evaluate_rates(physics, particles, start, index, allocate_rates(x.size))
+    fluid = scene.kind == 0
+    for name in FIELDS:
+        np.testing.assert_array_equal(getattr(without, name)[fluid], getattr(exact, name)[fluid])
+        assert_close(getattr(without, name), getattr(exact, name), name)
+    for density_filter in (shepard_filter, mls_filter):
+        filtered_exact = particles_of(scene)
+        density_filter(physics, filtered_exact, *neighbours(filtered_exact), allocate_rates(x.size))
+        filtered = particles_of(scene)
+        density_filter(physics, filtered, start, index, allocate_rates(x.size))
+        np.testing.assert_array_equal(filtered.rho, filtered_exact.rho)
 
 
 @pytest.mark.parametrize("n", [1, 63, 64, 65, 130])
