@@ -156,22 +156,20 @@ class Model:
         self.paddle = np.flatnonzero(p.kind == PADDLE)
         dynamic = isinstance(self.physics.walls, DynamicWalls)
         self.evolves = np.ones(p.x.size, dtype=np.bool_) if dynamic else p.kind == FLUID
+        self.fixed_walls = p.kind == WALL  # whose pairs with each other the list leaves out
         self.half = Particles(*(a.copy() for a in p))  # the state the rates are evaluated at
         self.neighbours.invalidate()  # the list is of particle numbers
         self.rates_current = False  # whether self.rates are those of the present state
 
     def neighbour_list(self, particles: Particles) -> tuple[np.ndarray, np.ndarray]:
         """The neighbour list at these positions: one list serves both evaluations of a step
-        and the steps after, until some particle has moved half the skin. It holds no pair of
-        two fixed wall particles: no term has one (a wall's density answers the fluid alone),
-        and they are about a tenth of a flume's pairs."""
-        return self.neighbours.update(particles.x, particles.z, self._fixed_walls)
-
-    def _fixed_walls(self) -> np.ndarray:
-        return self.particles.kind == WALL
+        and the steps after, until it could miss a pair (:class:`VerletList`). It holds no
+        pair of two fixed wall particles: no term has one (a wall's density answers the fluid
+        alone), and they are about a tenth of a flume's pairs."""
+        return self.neighbours.update(particles.x, particles.z, self.fixed_walls)
 
     def _ghost_list(self, particles: Particles) -> tuple[np.ndarray, np.ndarray] | None:
-        """The ghost list at these positions (after :meth:`_neighbours`), or None: no
+        """The ghost list at these positions (after :meth:`neighbour_list`), or None: no
         modified dynamic walls."""
         if self.ghosts is None:
             return None

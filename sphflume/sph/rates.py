@@ -288,10 +288,9 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
     Each particle's pairs are done in two loops: a gather of the neighbours' numbers (from
     their rows of ``rates.packed``, which the equation-of-state pass of this evaluation wrote)
     into the rows of a buffer (and the repulsive walls' force, which is no sum of kernel
-    terms), then the
-    arithmetic over the buffer with no branch: a pair outside the support, or one that does
-    not interact as fluid, has F = 0 and so adds nothing. That second loop is what the compiler
-    can vectorise; over the neighbour list itself it cannot.
+    terms), then the arithmetic over the buffer with no branch: a pair outside the support, or
+    one that does not interact as fluid, has F = 0 and so adds nothing. That second loop is
+    what the compiler can vectorise; over the neighbour list itself it cannot.
     """
     x = particles.x
     z = particles.z
