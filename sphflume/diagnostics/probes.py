@@ -25,16 +25,30 @@ PROBE_WET_FRACTION = 0.1
 
 
 @njit(cache=True)
-def fluid_fraction_column(kernel, x0, zs, x, z, volume) -> np.ndarray:
-    """phi(x0, z_k) = sum_b V_b W(|(x0, z_k) - r_b|) for each height z_k of a vertical line."""
+def fluid_fraction_column(kernel, x0, zs, x, z, volume, support) -> np.ndarray:
+    """phi(x0, z_k) = sum_b V_b W(|(x0, z_k) - r_b|) for each height z_k of a vertical line of
+    evenly spaced heights ``zs``, the kernel being zero beyond ``support``.
+
+    Each particle adds to the heights within its support only (about a tenth of a flume's
+    column): the absorbing paddle reads this column at every step. Each phi_k still sums its
+    particles in their given order, so the result is that of the sum over every particle and
+    height to the bit (the terms left out are exact zeros)."""
     phi = np.zeros(zs.size)
-    for k in range(zs.size):
-        total = 0.0
-        for b in range(x.size):
-            dx = x0 - x[b]
+    if zs.size == 0:
+        return phi
+    spacing = zs[1] - zs[0] if zs.size > 1 else 1.0
+    for b in range(x.size):
+        dx = x0 - x[b]
+        lowest, highest = 0, zs.size
+        if math.isfinite(z[b]):  # a NaN position reaches every height, as it would
+            # one height more either side than the support: zs need not be exactly arithmetic
+            reach_below = (z[b] - support - zs[0]) / spacing
+            reach_above = (z[b] + support - zs[0]) / spacing
+            lowest = max(0, min(zs.size, int(math.floor(reach_below)) - 1))
+            highest = max(0, min(zs.size, int(math.ceil(reach_above)) + 2))
+        for k in range(lowest, highest):
             dz = zs[k] - z[b]
-            total += volume[b] * kernel_value(kernel, math.sqrt(dx * dx + dz * dz))
-        phi[k] = total
+            phi[k] += volume[b] * kernel_value(kernel, math.sqrt(dx * dx + dz * dz))
     return phi
 
 
@@ -98,14 +112,19 @@ class WaveGauges:
     def elevation(self, x0: float, zs: np.ndarray, x, z, volume, fluid) -> float:
         """eta at x0 on the column of heights zs (NaN where dry)."""
         near = fluid & (np.abs(x - x0) < self.support)
-        phi = fluid_fraction_column(self.kernel, x0, zs, x[near], z[near], volume[near])
+        return self._eta(x0, zs, x[near], z[near], volume[near])
+
+    def _eta(self, x0: float, zs: np.ndarray, x, z, volume) -> float:
+        phi = fluid_fraction_column(self.kernel, x0, zs, x, z, volume, self.support)
         return highest_crossing(phi, zs) - self.still_water_level
 
     def at(self, particles, x0: float) -> float:
         """eta at any x0 over the first gauge's bed (a gauge that moves, e.g. with the
         paddle face over a flat bed)."""
         p = particles
-        return self.elevation(x0, self.columns[0], p.x, p.z, p.m / p.rho, p.kind == FLUID)
+        # the few particles near x0 first: this is read at every step of an absorbing paddle
+        near = np.flatnonzero((np.abs(p.x - x0) < self.support) & (p.kind == FLUID))
+        return self._eta(x0, self.columns[0], p.x[near], p.z[near], p.m[near] / p.rho[near])
 
 
 class PressureProbes:

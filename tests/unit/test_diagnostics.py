@@ -219,3 +219,27 @@ def test_per_wave_volumes_of_no_waves_is_empty() -> None:
 
     t = np.linspace(0.0, 1.0, 11)
     assert per_wave_volumes(t, 0.0 * t, []) == []
+
+
+@pytest.mark.parametrize("kernel_name", ["quadratic", "wendland_c2"])
+def test_fluid_fraction_column_is_the_sum_over_every_particle_to_the_bit(kernel_name) -> None:
+    """The column sums only the heights within each particle's support: the same numbers as
+    the plain double sum, in the same order, as the absorbing paddle and gauges read them."""
+    from sphflume.diagnostics.probes import fluid_fraction_column
+    from sphflume.sph.kernels import kernel_value
+
+    rng = np.random.default_rng(7)
+    kernel = make_kernel(kernel_name, 1.3 * DX)
+    support = 2.6 * DX
+    x = 1.0 + rng.uniform(-support, support, 300)
+    z = rng.uniform(-0.3, 1.8, 300)  # some below and above the column
+    volume = rng.uniform(0.5, 1.5, 300) * DX * DX
+    zs = np.arange(0.0, 1.5 + 0.25 * DX, 0.25 * DX)
+    expected = np.zeros(zs.size)
+    for k in range(zs.size):
+        for b in range(x.size):
+            r = math.sqrt((1.0 - x[b]) ** 2 + (zs[k] - z[b]) ** 2)
+            expected[k] += volume[b] * kernel_value(kernel, r)
+    phi = fluid_fraction_column(kernel, 1.0, zs, x, z, volume, support)
+    assert np.array_equal(phi, expected)
+    assert phi.max() > 0.5 and phi[-1] >= 0.0
