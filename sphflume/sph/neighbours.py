@@ -11,8 +11,8 @@ memory.
 
 The neighbour list is returned in CSR form ``(start, index)``: the neighbours of particle i are
 ``index[start[i]:start[i + 1]]``, ordered by cell and, within a cell, by particle number. It is
-built by a parallel count pass and a parallel fill pass over particles, each particle handled by
-one thread alone, so the result is the same for any number of threads.
+built by a parallel scan over particles into a scratch array and a parallel copy, each particle
+handled by one thread alone, so the result is the same for any number of threads.
 
 :class:`VerletList` keeps one such list of radius 2h + skin for as long as it still holds every
 pair closer than 2h, so that the two force evaluations of a step, and the steps that follow, share
@@ -47,7 +47,7 @@ __all__ = [
     "cell_indices",
     "cell_order",
     "make_cell_grid",
-    "without_fixed_pairs",
+    "SearchScratch",
 ]
 
 # A grid this large means a cell size far too small for the box (or a runaway box): refuse it
@@ -261,6 +261,29 @@ def _fill_neighbours(k, xk, zk, cell, xs, zs, cell_start, n_x, n_z, r2, order, i
                 return
 
 
+@njit(cache=True)
+def _scan_neighbours(k, cell, xs, zs, cell_start, n_x, n_z, r2, order, moving, out, first):
+    """Write the particle numbers of the neighbours of the particle at sorted position k into
+    ``out[first:]`` and return how many there are; ``moving[k] == 0`` (a fixed particle) also
+    leaves out its fixed neighbours. ``out`` has room from ``first`` for every candidate of the
+    3x3 block. As in :func:`_fill_neighbours`, each candidate is written at the next free slot,
+    which only advances for a neighbour."""
+    jx_first, jx_last, z_lo, z_hi = _stencil(cell, n_x, n_z)
+    xk, zk = xs[k], zs[k]
+    slot = first
+    if moving[k]:
+        for jx in range(jx_first, jx_last):
+            for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
+                out[slot] = order[m]
+                slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
+    else:  # the test of the neighbour's kind only for the (fewer) fixed particles
+        for jx in range(jx_first, jx_last):
+            for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
+                out[slot] = order[m]
+                slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m) & moving[m]
+    return slot - first
+
+
 @njit(parallel=True, cache=True)
 def _sorted_by_cell(grid, x, z):
     """The particles sorted by cell: ``(cell_start, order)`` of :func:`_counting_sort`, and
@@ -283,15 +306,87 @@ def _sorted_by_cell(grid, x, z):
 
 
 @njit(parallel=True, cache=True)
+def _candidates(cell_start, sorted_cells, order, fixed, n_x, n_z):
+    """For each sorted position k: where its candidates (the particles of its 3x3 block) start
+    in the scratch of :func:`_scan_and_compact` (CSR offsets, n + 1), and whether the particle
+    moves (1) or is fixed (0)."""
+    n = sorted_cells.size
+    candidates = np.empty(n, dtype=np.int64)
+    moving = np.empty(n, dtype=np.uint8)
+    for k in prange(n):
+        jx_first, jx_last, z_lo, z_hi = _stencil(sorted_cells[k], n_x, n_z)
+        total = 0
+        for jx in range(jx_first, jx_last):
+            total += cell_start[jx * n_z + z_hi + 1] - cell_start[jx * n_z + z_lo]
+        candidates[k] = total
+        moving[k] = not fixed[order[k]]
+    return _offsets(candidates), moving
+
+
+@njit(parallel=True, cache=True)
+def _scan_and_compact(sorted_, first, moving, n_x, n_z, r2, scratch):
+    """Every particle's neighbours scanned once into its candidates' room in ``scratch``,
+    then copied into the CSR list in particle order."""
+    cell_start, order, xs, zs, sorted_cells = sorted_
+    n = xs.size
+    found = np.empty(n, dtype=np.int64)
+    for k in prange(n):
+        found[k] = _scan_neighbours(
+            k, sorted_cells[k], xs, zs, cell_start, n_x, n_z, r2, order, moving, scratch,
+            first[k],
+        )  # fmt: skip
+    counts = np.empty(n, dtype=np.int64)
+    for k in prange(n):
+        counts[order[k]] = found[k]
+    start = _offsets(counts)
+    index = np.empty(start[n], dtype=np.int32)
+    for k in prange(n):
+        offset = start[order[k]] - first[k]
+        for slot in range(first[k], first[k] + found[k]):
+            index[slot + offset] = scratch[slot]
+    return start, index
+
+
+class SearchScratch:
+    """The scratch array of :func:`build_neighbour_list`, kept between builds: it holds every
+    particle's candidates (about four times its neighbours), and a fresh one's pages cost
+    the kernel a fault each on first use."""
+
+    def __init__(self) -> None:
+        self._array = np.zeros(0, dtype=np.int32)
+
+    def at_least(self, size: int) -> np.ndarray:
+        """An int32 array of at least ``size`` entries (grown by a quarter more when short)."""
+        if self._array.size < size:
+            self._array = np.empty(size + size // 4, dtype=np.int32)
+        return self._array
+
+
+_scheduled_sorted_by_cell = scheduled(CHUNK_PARTICLES, _sorted_by_cell)
+_scheduled_candidates = scheduled(CHUNK_PARTICLES, _candidates)
+_scheduled_scan_and_compact = scheduled(CHUNK_PARTICLES, _scan_and_compact)
+
+
 def build_neighbour_list(
-    grid: CellGrid, x: np.ndarray, z: np.ndarray, radius: float
+    grid: CellGrid,
+    x: np.ndarray,
+    z: np.ndarray,
+    radius: float,
+    fixed: np.ndarray | None = None,
+    scratch: SearchScratch | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """CSR list of all pairs closer than ``radius``, by cell-linked list.
+    """CSR list of all pairs closer than ``radius``, by cell-linked list, less the pairs of
+    two ``fixed`` particles (those that never move and whose sums need no pair with each
+    other: fixed walls').
 
     Particle j != i is a neighbour of i when ``(x_i - x_j)^2 + (z_i - z_j)^2 < radius^2``; the
     relation is symmetric. Positions outside the grid are clamped into edge cells (still found
-    correctly); NaN positions have no neighbours and are nobody's neighbour. See
-    :func:`without_fixed_pairs` for a list without the pairs of fixed walls.
+    correctly); NaN positions have no neighbours and are nobody's neighbour.
+
+    Each particle's 3x3 block of cells is scanned once, into a scratch array with room for all
+    its candidates, and the neighbours found are then copied into the list: a count pass
+    ahead of the fill would scan every block twice. Leaving out the fixed pairs in that scan
+    costs only the fixed particles a test per candidate.
 
     Parameters
     ----------
@@ -301,6 +396,10 @@ def build_neighbour_list(
         Particle positions [m], 1D float arrays of equal length n.
     radius : float
         Search radius [m], usually the kernel support radius 2h.
+    fixed : numpy.ndarray, optional
+        bool, n entries: the particles whose pairs with each other are left out (none if None).
+    scratch : SearchScratch, optional
+        A scratch array kept between builds (a fresh one if None).
 
     Returns
     -------
@@ -314,62 +413,28 @@ def build_neighbour_list(
     Raises
     ------
     ValueError
-        If ``grid.cell_size < radius`` (the 3x3 block would miss neighbours) or x, z mismatch.
+        If ``grid.cell_size < radius`` (the 3x3 block would miss neighbours), or x, z or
+        ``fixed`` mismatch.
     """
     if not grid.cell_size >= radius:
         raise ValueError(
-            "build_neighbour_list: grid.cell_size must be >= radius (the search scans only the "
-            "3x3 block of cells); got (cell_size, radius) =",
-            grid.cell_size,
-            radius,
+            f"build_neighbour_list: grid.cell_size must be >= radius (the search scans only "
+            f"the 3x3 block of cells); got cell_size = {grid.cell_size}, radius = {radius}"
         )
     _check_positions(x, z)
-    n = x.size
-    n_x = grid.n_x
-    n_z = grid.n_z
-    cell_start, order, xs, zs, sorted_cells = _sorted_by_cell(grid, x, z)
-    r2 = radius * radius
-    counts = np.empty(n, dtype=np.int64)
-    for k in prange(n):
-        counts[order[k]] = _count_neighbours(
-            k, xs[k], zs[k], sorted_cells[k], xs, zs, cell_start, n_x, n_z, r2
-        )
-    start = _offsets(counts)
-    index = np.empty(start[n], dtype=np.int32)
-    for k in prange(n):
-        i = order[k]
-        _fill_neighbours(
-            k, xs[k], zs[k], sorted_cells[k], xs, zs, cell_start, n_x, n_z, r2, order, index,
-            start[i], start[i + 1],
-        )  # fmt: skip
-    return start, index
-
-
-@njit(parallel=True, cache=True)
-def without_fixed_pairs(
-    start: np.ndarray, index: np.ndarray, fixed: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """The CSR list ``(start, index)`` without the pairs of two ``fixed`` particles (those that
-    never move and whose sums need no pair with each other: a fixed wall's), every other pair
-    kept in its place. A pass of its own after the search rather than a test in it: a flag
-    test in the search's inner loops slowed every particle's search (the build took 1.7-2
-    times as long), where this pass counts over the fixed particles' rows and copies."""
-    n = start.size - 1
-    counts = np.empty(n, dtype=np.int64)
-    for i in prange(n):
-        counts[i] = start[i + 1] - start[i]
-        if fixed[i]:
-            for k in range(start[i], start[i + 1]):
-                counts[i] -= fixed[np.uint64(index[k])]
-    kept_start = _offsets(counts)
-    kept = np.empty(kept_start[n], dtype=np.int32)
-    for i in prange(n):
-        slot = kept_start[i]
-        for k in range(start[i], start[i + 1]):
-            j = index[k]
-            kept[slot] = j
-            slot += not (fixed[i] and fixed[np.uint64(j)])
-    return kept_start, kept
+    if fixed is None:
+        fixed = np.zeros(x.size, dtype=np.bool_)
+    elif fixed.shape != x.shape:
+        raise ValueError(f"fixed has shape {fixed.shape}, the positions {x.shape}")
+    sorted_ = _scheduled_sorted_by_cell(grid, x, z)
+    cell_start, order, _, _, sorted_cells = sorted_
+    first, moving = _scheduled_candidates(
+        cell_start, sorted_cells, order, fixed, grid.n_x, grid.n_z
+    )
+    room = (scratch or SearchScratch()).at_least(int(first[-1]))
+    return _scheduled_scan_and_compact(
+        sorted_, first, moving, grid.n_x, grid.n_z, radius * radius, room
+    )
 
 
 @njit(cache=True)
@@ -433,10 +498,6 @@ def _two_largest_moves(x: np.ndarray, z: np.ndarray, x0: np.ndarray, z0: np.ndar
     return math.sqrt(first) + math.sqrt(second)
 
 
-_scheduled_build = scheduled(CHUNK_PARTICLES, build_neighbour_list)
-_scheduled_without_fixed_pairs = scheduled(CHUNK_PARTICLES, without_fixed_pairs)
-
-
 class VerletList:
     """A CSR neighbour list of radius ``radius + skin``, rebuilt only when it may miss a pair.
 
@@ -480,6 +541,7 @@ class VerletList:
         self._z0: np.ndarray | None = None
         self._start = np.zeros(1, dtype=np.int64)
         self._index = np.zeros(0, dtype=np.int32)
+        self._scratch = SearchScratch()
 
     def invalidate(self) -> None:
         """Forget the list: the next :meth:`update` rebuilds it."""
@@ -492,18 +554,15 @@ class VerletList:
         fixed: np.ndarray | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(start, index)`` valid at positions (x, z), rebuilt first if it could miss a pair;
-        a rebuilt list leaves out the pairs of two ``fixed`` particles
-        (:func:`without_fixed_pairs`)."""
+        a rebuilt list leaves out the pairs of two ``fixed`` particles."""
         if (
             self._x0 is None
             or self._x0.size != x.size
             or not _two_largest_moves(x, z, self._x0, self._z0) < self._safe_moves
         ):
-            self._start, self._index = _scheduled_build(self.grid, x, z, self.radius + self.skin)
-            if fixed is not None:
-                self._start, self._index = _scheduled_without_fixed_pairs(
-                    self._start, self._index, fixed
-                )
+            self._start, self._index = build_neighbour_list(
+                self.grid, x, z, self.radius + self.skin, fixed, self._scratch
+            )
             self._x0, self._z0 = x.copy(), z.copy()
             self.builds += 1
         return self._start, self._index

@@ -14,11 +14,11 @@ from hypothesis import strategies as st
 
 from sphflume.sph.neighbours import (
     CellGrid,
+    SearchScratch,
     build_neighbour_list,
     cell_indices,
     cell_order,
     make_cell_grid,
-    without_fixed_pairs,
 )
 from tests import naive
 
@@ -315,8 +315,9 @@ def test_pairs_of_two_fixed_particles_are_left_out() -> None:
     x, z = rng.uniform(0.0, 1.0, 400), rng.uniform(0.0, 0.5, 400)
     fixed = rng.uniform(size=400) < 0.3
     grid = make_cell_grid(0.0, 1.0, 0.0, 0.5, 0.1)
-    start, index = build_neighbour_list(grid, x, z, 0.1)
-    start_f, index_f = without_fixed_pairs(start, index, fixed)
+    scratch = SearchScratch()  # one scratch for both builds, as a VerletList keeps it
+    start, index = build_neighbour_list(grid, x, z, 0.1, scratch=scratch)
+    start_f, index_f = build_neighbour_list(grid, x, z, 0.1, fixed, scratch)
     dropped = 0
     for i in range(x.size):
         row = index[start[i] : start[i + 1]]

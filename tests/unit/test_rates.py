@@ -26,7 +26,7 @@ from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
 from sphflume.sph.kernels import make_kernel
-from sphflume.sph.neighbours import build_neighbour_list, make_cell_grid, without_fixed_pairs
+from sphflume.sph.neighbours import build_neighbour_list, make_cell_grid
 from sphflume.sph.rates import (
     Particles,
     Physics,
@@ -281,7 +281,7 @@ def test_a_list_without_pairs_of_fixed_walls_gives_the_same_rates(
     particles = particles_of(scene)
     x, z = particles.x, particles.z
     grid = make_cell_grid(x.min(), x.max(), z.min(), z.max(), REACH)
-    start, index = without_fixed_pairs(*build_neighbour_list(grid, x, z, REACH), scene.kind == 1)
+    start, index = build_neighbour_list(grid, x, z, REACH, scene.kind == 1)
     assert index.size < neighbours(particles)[1].size  # the scene has such pairs
     without = evaluate_rates(physics, particles, start, index, allocate_rates(x.size))
     fluid = scene.kind == 0
