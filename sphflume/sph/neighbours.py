@@ -227,60 +227,28 @@ def _is_neighbour(xk, zk, xm, zm, r2, k, m):
 
 
 @njit(cache=True)
-def _count_neighbours(k, xk, zk, cell, xs, zs, cell_start, n_x, n_z, r2):
-    """Number of neighbours of the point (xk, zk) in ``cell``: the particle at sorted position
-    k (k = -1 for a point that is no particle)."""
-    jx_first, jx_last, z_lo, z_hi = _stencil(cell, n_x, n_z)
-    count = 0
-    for jx in range(jx_first, jx_last):
-        # the three cells of column jx are consecutive, so their particles are one run
-        for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
-            # branch-free sum: the compiler can keep the loop free of jumps
-            count += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
-    return count
-
-
-@njit(cache=True)
-def _fill_neighbours(k, xk, zk, cell, xs, zs, cell_start, n_x, n_z, r2, order, index, first, end):
-    """Store the particle numbers of the neighbours of the point (xk, zk) in ``cell`` (the
-    particle at sorted position k, or -1) in ``index[first:end]``.
-
-    ``end - first`` is the count of :func:`_count_neighbours`. Every candidate is written at the
-    next free slot, which only advances for a neighbour: no data-dependent branch to mispredict.
-    Writing stops once the slots are full, so nothing lands in another particle's slots.
-    """
-    if first == end:
-        return
+def _scan_neighbours(query, sorted_, r2, n_x, n_z, moving, out, first):
+    """Write the particle numbers of the neighbours of one query into ``out[first:]`` and
+    return how many there are. ``query`` = (x, z, cell, k, moves): the particle at sorted
+    position k (k = -1 for a point that is no particle); one that does not move (a fixed
+    particle) also leaves out the particles m with ``moving[m] == 0``. ``out`` has room from
+    ``first`` for every candidate of the 3x3 block: each candidate is written at the next free
+    slot, which only advances for a neighbour, so the loop has no data-dependent branch."""
+    xq, zq, cell, k, moves = query
+    cell_start, order, xs, zs = sorted_
     jx_first, jx_last, z_lo, z_hi = _stencil(cell, n_x, n_z)
     slot = first
-    for jx in range(jx_first, jx_last):
-        for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
-            index[slot] = order[m]
-            slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
-            if slot == end:
-                return
-
-
-@njit(cache=True)
-def _scan_neighbours(k, cell, xs, zs, cell_start, n_x, n_z, r2, order, moving, out, first):
-    """Write the particle numbers of the neighbours of the particle at sorted position k into
-    ``out[first:]`` and return how many there are; ``moving[k] == 0`` (a fixed particle) also
-    leaves out its fixed neighbours. ``out`` has room from ``first`` for every candidate of the
-    3x3 block. As in :func:`_fill_neighbours`, each candidate is written at the next free slot,
-    which only advances for a neighbour."""
-    jx_first, jx_last, z_lo, z_hi = _stencil(cell, n_x, n_z)
-    xk, zk = xs[k], zs[k]
-    slot = first
-    if moving[k]:
+    if moves:
         for jx in range(jx_first, jx_last):
+            # the three cells of column jx are consecutive, so their particles are one run
             for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
                 out[slot] = order[m]
-                slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m)
+                slot += _is_neighbour(xq, zq, xs[m], zs[m], r2, k, m)
     else:  # the test of the neighbour's kind only for the (fewer) fixed particles
         for jx in range(jx_first, jx_last):
             for m in range(cell_start[jx * n_z + z_lo], cell_start[jx * n_z + z_hi + 1]):
                 out[slot] = order[m]
-                slot += _is_neighbour(xk, zk, xs[m], zs[m], r2, k, m) & moving[m]
+                slot += _is_neighbour(xq, zq, xs[m], zs[m], r2, k, m) & moving[m]
     return slot - first
 
 
@@ -306,51 +274,46 @@ def _sorted_by_cell(grid, x, z):
 
 
 @njit(parallel=True, cache=True)
-def _candidates(cell_start, sorted_cells, order, fixed, n_x, n_z):
-    """For each sorted position k: where its candidates (the particles of its 3x3 block) start
-    in the scratch of :func:`_scan_and_compact` (CSR offsets, n + 1), and whether the particle
-    moves (1) or is fixed (0)."""
-    n = sorted_cells.size
-    candidates = np.empty(n, dtype=np.int64)
-    moving = np.empty(n, dtype=np.uint8)
-    for k in prange(n):
-        jx_first, jx_last, z_lo, z_hi = _stencil(sorted_cells[k], n_x, n_z)
+def _candidate_offsets(cell_start, cells, n_x, n_z):
+    """Where each query's candidates (the particles of the 3x3 block around its cell) start
+    in the scratch of :func:`_scan_and_compact` (CSR offsets, one more than the queries)."""
+    counts = np.empty(cells.size, dtype=np.int64)
+    for q in prange(cells.size):
+        jx_first, jx_last, z_lo, z_hi = _stencil(cells[q], n_x, n_z)
         total = 0
         for jx in range(jx_first, jx_last):
             total += cell_start[jx * n_z + z_hi + 1] - cell_start[jx * n_z + z_lo]
-        candidates[k] = total
-        moving[k] = not fixed[order[k]]
-    return _offsets(candidates), moving
+        counts[q] = total
+    return _offsets(counts)
 
 
 @njit(parallel=True, cache=True)
-def _scan_and_compact(sorted_, first, moving, n_x, n_z, r2, scratch):
-    """Every particle's neighbours scanned once into its candidates' room in ``scratch``,
-    then copied into the CSR list in particle order."""
-    cell_start, order, xs, zs, sorted_cells = sorted_
-    n = xs.size
+def _scan_and_compact(queries, sorted_, r2, n_x, n_z, moving, first, scratch):
+    """Each query's neighbours scanned once into its candidates' room in ``scratch``, then
+    copied into the CSR list, query q's into row ``rows[q]``. ``queries`` = (x, z, cells,
+    own sorted positions, rows, moves), one entry per query."""
+    qx, qz, cells, own, rows, moves = queries
+    n = qx.size
     found = np.empty(n, dtype=np.int64)
-    for k in prange(n):
-        found[k] = _scan_neighbours(
-            k, sorted_cells[k], xs, zs, cell_start, n_x, n_z, r2, order, moving, scratch,
-            first[k],
-        )  # fmt: skip
+    for q in prange(n):
+        query = (qx[q], qz[q], cells[q], own[q], moves[q])
+        found[q] = _scan_neighbours(query, sorted_, r2, n_x, n_z, moving, scratch, first[q])
     counts = np.empty(n, dtype=np.int64)
-    for k in prange(n):
-        counts[order[k]] = found[k]
+    for q in prange(n):
+        counts[rows[q]] = found[q]
     start = _offsets(counts)
     index = np.empty(start[n], dtype=np.int32)
-    for k in prange(n):
-        offset = start[order[k]] - first[k]
-        for slot in range(first[k], first[k] + found[k]):
+    for q in prange(n):
+        offset = start[rows[q]] - first[q]
+        for slot in range(first[q], first[q] + found[q]):
             index[slot + offset] = scratch[slot]
     return start, index
 
 
 class SearchScratch:
-    """The scratch array of :func:`build_neighbour_list`, kept between builds: it holds every
-    particle's candidates (about four times its neighbours), and a fresh one's pages cost
-    the kernel a fault each on first use."""
+    """The scratch array of the neighbour search, kept between builds: it holds every
+    query's candidates (about four times its neighbours), and a fresh one's pages cost the
+    kernel a fault each on first use."""
 
     def __init__(self) -> None:
         self._array = np.zeros(0, dtype=np.int32)
@@ -363,8 +326,29 @@ class SearchScratch:
 
 
 _scheduled_sorted_by_cell = scheduled(CHUNK_PARTICLES, _sorted_by_cell)
-_scheduled_candidates = scheduled(CHUNK_PARTICLES, _candidates)
+_scheduled_candidate_offsets = scheduled(CHUNK_PARTICLES, _candidate_offsets)
 _scheduled_scan_and_compact = scheduled(CHUNK_PARTICLES, _scan_and_compact)
+
+
+def _search(grid, x, z, radius, queries, moving, scratch):
+    """The CSR list of the particles (x, z) near each query (:func:`_scan_and_compact`).
+    ``moving(order)`` and ``queries(order, xs, zs, sorted_cells, moving)`` give the particles'
+    flags and the queries' arrays once the particles are sorted by cell (``order``)."""
+    if not grid.cell_size >= radius:
+        raise ValueError(
+            f"the neighbour search: grid.cell_size must be >= radius (it scans only the 3x3 "
+            f"block of cells); got cell_size = {grid.cell_size}, radius = {radius}"
+        )
+    _check_positions(x, z)
+    cell_start, order, xs, zs, sorted_cells = _scheduled_sorted_by_cell(grid, x, z)
+    sorted_ = (cell_start, order, xs, zs)
+    moving_sorted = moving(order)
+    query_arrays = queries(order, xs, zs, sorted_cells, moving_sorted)
+    first = _scheduled_candidate_offsets(cell_start, query_arrays[2], grid.n_x, grid.n_z)
+    room = (scratch or SearchScratch()).at_least(int(first[-1]))
+    return _scheduled_scan_and_compact(
+        query_arrays, sorted_, radius * radius, grid.n_x, grid.n_z, moving_sorted, first, room
+    )
 
 
 def build_neighbour_list(
@@ -416,25 +400,18 @@ def build_neighbour_list(
         If ``grid.cell_size < radius`` (the 3x3 block would miss neighbours), or x, z or
         ``fixed`` mismatch.
     """
-    if not grid.cell_size >= radius:
-        raise ValueError(
-            f"build_neighbour_list: grid.cell_size must be >= radius (the search scans only "
-            f"the 3x3 block of cells); got cell_size = {grid.cell_size}, radius = {radius}"
-        )
-    _check_positions(x, z)
     if fixed is None:
-        fixed = np.zeros(x.size, dtype=np.bool_)
+        fixed = np.zeros(x.shape, dtype=np.bool_)
     elif fixed.shape != x.shape:
         raise ValueError(f"fixed has shape {fixed.shape}, the positions {x.shape}")
-    sorted_ = _scheduled_sorted_by_cell(grid, x, z)
-    cell_start, order, _, _, sorted_cells = sorted_
-    first, moving = _scheduled_candidates(
-        cell_start, sorted_cells, order, fixed, grid.n_x, grid.n_z
-    )
-    room = (scratch or SearchScratch()).at_least(int(first[-1]))
-    return _scheduled_scan_and_compact(
-        sorted_, first, moving, grid.n_x, grid.n_z, radius * radius, room
-    )
+
+    def moving(order):
+        return (~fixed[order]).astype(np.uint8)  # by sorted position
+
+    def particles(order, xs, zs, sorted_cells, moving_sorted):
+        return xs, zs, sorted_cells, np.arange(order.size), order, moving_sorted
+
+    return _search(grid, x, z, radius, particles, moving, scratch)
 
 
 @njit(cache=True)
@@ -447,36 +424,32 @@ def _offsets(counts: np.ndarray) -> np.ndarray:
     return start
 
 
-@njit(parallel=True, cache=True)
 def build_point_neighbour_list(
-    grid: CellGrid, x: np.ndarray, z: np.ndarray, qx: np.ndarray, qz: np.ndarray, radius: float
+    grid: CellGrid,
+    x: np.ndarray,
+    z: np.ndarray,
+    qx: np.ndarray,
+    qz: np.ndarray,
+    radius: float,
+    scratch: SearchScratch | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """CSR list of the particles (x, z) closer than ``radius`` to each point (qx, qz): the
     particles near point q are ``index[start[q]:start[q + 1]]``, by cell and then particle
     number. A NaN point has none. ``grid.cell_size >= radius``, as for
     :func:`build_neighbour_list`."""
-    if not grid.cell_size >= radius:
-        raise ValueError("build_point_neighbour_list: grid.cell_size must be >= radius")
-    _check_positions(x, z)
     _check_positions(qx, qz)
-    n_x = grid.n_x
-    n_z = grid.n_z
-    cell_start, order, xs, zs, _ = _sorted_by_cell(grid, x, z)
-    r2 = radius * radius
     points = qx.size
-    counts = np.empty(points, dtype=np.int64)
-    for q in prange(points):
-        cell = _cell_of(grid, qx[q], qz[q])
-        counts[q] = _count_neighbours(-1, qx[q], qz[q], cell, xs, zs, cell_start, n_x, n_z, r2)
-    start = _offsets(counts)
-    index = np.empty(start[points], dtype=np.int32)
-    for q in prange(points):
-        cell = _cell_of(grid, qx[q], qz[q])
-        _fill_neighbours(
-            -1, qx[q], qz[q], cell, xs, zs, cell_start, n_x, n_z, r2, order, index,
-            start[q], start[q + 1],
+
+    def moving(order):
+        return np.ones(order.size, dtype=np.uint8)
+
+    def at_points(order, xs, zs, sorted_cells, moving_sorted):
+        return (
+            qx, qz, cell_indices(grid, qx, qz), np.full(points, -1), np.arange(points),
+            np.ones(points, dtype=np.uint8),
         )  # fmt: skip
-    return start, index
+
+    return _search(grid, x, z, radius, at_points, moving, scratch)
 
 
 @njit(cache=True)
@@ -568,9 +541,6 @@ class VerletList:
         return self._start, self._index
 
 
-_scheduled_point_build = scheduled(CHUNK_PARTICLES, build_point_neighbour_list)
-
-
 class FollowingPointList:
     """A CSR list of the particles near points that each move with a particle (the ghost
     nodes of modified dynamic walls), of radius ``radius + skin`` of the :class:`VerletList`
@@ -582,6 +552,7 @@ class FollowingPointList:
     def __init__(self, verlet: VerletList):
         self.verlet = verlet
         self._builds = -1
+        self._scratch = SearchScratch()
         self._start = np.zeros(1, dtype=np.int64)
         self._index = np.zeros(0, dtype=np.int32)
 
@@ -593,8 +564,8 @@ class FollowingPointList:
         if self._builds != self.verlet.builds or self._start.size != x.size + 1:
             qx, qz = points()
             radius = self.verlet.radius + self.verlet.skin
-            self._start, self._index = _scheduled_point_build(
-                self.verlet.grid, x, z, qx, qz, radius
+            self._start, self._index = build_point_neighbour_list(
+                self.verlet.grid, x, z, qx, qz, radius, self._scratch
             )
             self._builds = self.verlet.builds
         return self._start, self._index

@@ -244,6 +244,7 @@ from sphflume.sph.neighbours import build_neighbour_list, make_cell_grid
 rng = np.random.default_rng(9)
 x = rng.uniform(0.0, 4.0, 6000)
 z = rng.uniform(0.0, 1.0, 6000)
+fixed = rng.uniform(size=6000) < 0.5
 grid = make_cell_grid(0.0, 4.0, 0.0, 1.0, 0.06)
 results = {}
 for threads in (1, 2):
@@ -251,6 +252,12 @@ for threads in (1, 2):
     start, index = build_neighbour_list(grid, x, z, 0.06)
     results[f"start_{threads}"] = start
     results[f"index_{threads}"] = index
+    # with fixed pairs left out, built again and again: a row's writes must stay in its own
+    # slots whichever thread reaches its neighbour row first
+    for repeat in range(20):
+        start, index = build_neighbour_list(grid, x, z, 0.06, fixed)
+        results[f"fixed_start_{threads}_{repeat}"] = start
+        results[f"fixed_index_{threads}_{repeat}"] = index
 np.savez(sys.argv[1], x=x, z=z, **results)
 """
 
@@ -269,6 +276,11 @@ def test_identical_results_with_one_and_two_threads(tmp_path: Path) -> None:
     data = np.load(output)
     np.testing.assert_array_equal(data["start_1"], data["start_2"])
     np.testing.assert_array_equal(data["index_1"], data["index_2"])
+    for repeat in range(20):
+        for part in ("start", "index"):
+            np.testing.assert_array_equal(
+                data[f"fixed_{part}_1_0"], data[f"fixed_{part}_2_{repeat}"]
+            )
     # and the same as this process computes, whatever its thread count
     grid = make_cell_grid(0.0, 4.0, 0.0, 1.0, 0.06)
     start, index = build_neighbour_list(grid, data["x"], data["z"], 0.06)
