@@ -113,6 +113,8 @@ def profile(
             predict=timed("integrator", scheme.predict), finish=timed("integrator", scheme.finish)
         )
         model._place_paddle = timed("paddle", model._place_paddle)
+        if model.before_step is not None:  # an absorbing paddle reads its gauge
+            model.before_step = timed("paddle's absorption (its gauge)", model.before_step)
         model.reorder = timed("re-sort by cell", model.reorder)
         sim_module.stable_timestep = timed("time step", sim_module.stable_timestep)
         simulation.sample = timed("probes (gauges, overtopping line)", simulation.sample)
