@@ -220,7 +220,8 @@ def _stencil(cell, n_x, n_z):
 
 @njit(cache=True)
 def _is_neighbour(xk, zk, xm, zm, r2, k, m):
-    """The one neighbour test of the count and the fill pass, so that they can never disagree."""
+    """Whether the particle at sorted position m is a neighbour of the query at (xk, zk), the
+    particle at sorted position k (-1 for a point)."""
     dx = xk - xm
     dz = zk - zm
     return (dx * dx + dz * dz < r2) & (m != k)
@@ -330,10 +331,10 @@ _scheduled_candidate_offsets = scheduled(CHUNK_PARTICLES, _candidate_offsets)
 _scheduled_scan_and_compact = scheduled(CHUNK_PARTICLES, _scan_and_compact)
 
 
-def _search(grid, x, z, radius, queries, moving, scratch):
-    """The CSR list of the particles (x, z) near each query (:func:`_scan_and_compact`).
-    ``moving(order)`` and ``queries(order, xs, zs, sorted_cells, moving)`` give the particles'
-    flags and the queries' arrays once the particles are sorted by cell (``order``)."""
+def _search(grid, x, z, radius, fixed, points, scratch):
+    """The CSR list of the particles (x, z) near each query (:func:`_scan_and_compact`): near
+    each particle, less the pairs of two ``fixed`` ones, where ``points`` is None; else near
+    each point of ``points`` = (qx, qz)."""
     if not grid.cell_size >= radius:
         raise ValueError(
             f"the neighbour search: grid.cell_size must be >= radius (it scans only the 3x3 "
@@ -342,8 +343,15 @@ def _search(grid, x, z, radius, queries, moving, scratch):
     _check_positions(x, z)
     cell_start, order, xs, zs, sorted_cells = _scheduled_sorted_by_cell(grid, x, z)
     sorted_ = (cell_start, order, xs, zs)
-    moving_sorted = moving(order)
-    query_arrays = queries(order, xs, zs, sorted_cells, moving_sorted)
+    moving_sorted = (~fixed[order]).astype(np.uint8)
+    if points is None:
+        query_arrays = (xs, zs, sorted_cells, np.arange(order.size), order, moving_sorted)
+    else:
+        qx, qz = points
+        query_arrays = (
+            qx, qz, cell_indices(grid, qx, qz), np.full(qx.size, -1), np.arange(qx.size),
+            np.ones(qx.size, dtype=np.uint8),
+        )  # fmt: skip
     first = _scheduled_candidate_offsets(cell_start, query_arrays[2], grid.n_x, grid.n_z)
     room = (scratch or SearchScratch()).at_least(int(first[-1]))
     return _scheduled_scan_and_compact(
@@ -404,14 +412,7 @@ def build_neighbour_list(
         fixed = np.zeros(x.shape, dtype=np.bool_)
     elif fixed.shape != x.shape:
         raise ValueError(f"fixed has shape {fixed.shape}, the positions {x.shape}")
-
-    def moving(order):
-        return (~fixed[order]).astype(np.uint8)  # by sorted position
-
-    def particles(order, xs, zs, sorted_cells, moving_sorted):
-        return xs, zs, sorted_cells, np.arange(order.size), order, moving_sorted
-
-    return _search(grid, x, z, radius, particles, moving, scratch)
+    return _search(grid, x, z, radius, fixed, None, scratch)
 
 
 @njit(cache=True)
@@ -438,18 +439,8 @@ def build_point_neighbour_list(
     number. A NaN point has none. ``grid.cell_size >= radius``, as for
     :func:`build_neighbour_list`."""
     _check_positions(qx, qz)
-    points = qx.size
-
-    def moving(order):
-        return np.ones(order.size, dtype=np.uint8)
-
-    def at_points(order, xs, zs, sorted_cells, moving_sorted):
-        return (
-            qx, qz, cell_indices(grid, qx, qz), np.full(points, -1), np.arange(points),
-            np.ones(points, dtype=np.uint8),
-        )  # fmt: skip
-
-    return _search(grid, x, z, radius, at_points, moving, scratch)
+    no_fixed = np.zeros(x.shape, dtype=np.bool_)
+    return _search(grid, x, z, radius, no_fixed, (qx, qz), scratch)
 
 
 @njit(cache=True)
