@@ -77,8 +77,9 @@ from sphflume.wavemaker import AbsorbingPiston, slow_filters_lead
 
 REORDER_INTERVAL = 50
 # Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
-# pairs, and lasts until some particle has moved 5 % of 2h (10 to 20 steps in the dam break and
-# the Saville flume). Measured: 0.05 to 0.15 are within 10 % of each other, 0.2 is slower.
+# pairs, and lasts until neighbouring particles' moves differ by 10 % of 2h (VerletList; about
+# 8 steps in the developed Saville flow at dx 0.05 m, 6 with the older test of the two largest
+# moves). Measured with the older test: 0.05 to 0.15 within 10 % of each other, 0.2 slower.
 NEIGHBOUR_SKIN = 0.1
 EXIT_OK, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 3, 130
 ROUND_OFF = 1e-9  # relative tolerance of a scheduled time

@@ -462,16 +462,62 @@ def _two_largest_moves(x: np.ndarray, z: np.ndarray, x0: np.ndarray, z0: np.ndar
     return math.sqrt(first) + math.sqrt(second)
 
 
+@njit(cache=True)
+def _largest_relative_move(grid, x, z, x0, z0, boxes):
+    """An upper bound of |d_i - d_j|, d = r - r0 a particle's move since r0, over the pairs
+    (i, j) that are now in one cell or in neighbouring ones (inf for a NaN position). Each
+    cell's moves are bounded by a box (the least and largest dx and dz of its particles'
+    moves, into ``boxes``, n_cells x 4); two particles' moves differ by no more than the
+    diagonal of the box around both of their cells' boxes."""
+    boxes[:, 0] = np.inf
+    boxes[:, 1] = -np.inf
+    boxes[:, 2] = np.inf
+    boxes[:, 3] = -np.inf
+    for i in range(x.size):
+        dx = x[i] - x0[i]
+        dz = z[i] - z0[i]
+        if dx != dx or dz != dz:
+            return np.inf
+        c = _cell_of(grid, x[i], z[i])
+        boxes[c, 0] = min(boxes[c, 0], dx)
+        boxes[c, 1] = max(boxes[c, 1], dx)
+        boxes[c, 2] = min(boxes[c, 2], dz)
+        boxes[c, 3] = max(boxes[c, 3], dz)
+    n_z = grid.n_z
+    worst = 0.0
+    for c in range(grid.n_x * n_z):
+        if boxes[c, 0] > boxes[c, 1]:
+            continue  # no particle
+        ix = c // n_z
+        iz = c - ix * n_z
+        # each pair of neighbouring cells once: this one with itself, the cell above it, and
+        # the three of the next column
+        for jx, jz in ((ix, iz), (ix, iz + 1), (ix + 1, iz - 1), (ix + 1, iz), (ix + 1, iz + 1)):
+            if jx >= grid.n_x or jz < 0 or jz >= n_z:
+                continue
+            b = jx * n_z + jz
+            wide = max(boxes[c, 1], boxes[b, 1]) - min(boxes[c, 0], boxes[b, 0])
+            high = max(boxes[c, 3], boxes[b, 3]) - min(boxes[c, 2], boxes[b, 2])
+            worst = max(worst, wide * wide + high * high)  # an empty cell b: -inf, no change
+    return math.sqrt(worst)
+
+
 class VerletList:
     """A CSR neighbour list of radius ``radius + skin``, rebuilt only when it may miss a pair.
 
     A list built at positions r0 holds every pair with |r0_i - r0_j| < radius + skin. A pair
-    has closed in since by at most |r_i - r0_i| + |r_j - r0_j|, so while the two largest moves
-    of any particles from their r0 add up to less than the skin, a pair now closer than
-    ``radius`` was closer than radius + skin at the build and the list still holds it. (The
-    usual test, every move below skin/2, is the special case of two equal moves: a few fast
-    splash particles then forced a rebuild every few steps.) The list then also holds pairs up
-    to radius + 2 skin apart; whoever sums over it tests r_ij < radius per pair.
+    has closed in since by at most |d_i - d_j| <= |d_i| + |d_j|, d = r - r0 a particle's move,
+    so while that stays below the skin a pair now closer than ``radius`` was closer than
+    radius + skin at the build, and the list still holds it. Two tests of it: first the
+    cheap one, the two largest moves of any particles adding up to less than the skin (true
+    for the first steps after a build); once that fails, the moves themselves, which differ
+    by less than the skin between the particles of any two neighbouring cells
+    (:func:`_largest_relative_move`; a pair now closer than ``radius`` is in one cell or two
+    neighbouring ones). Water that moves together uses up none of the skin, however fast:
+    what does is water moving past other water or past walls (in the developed Saville
+    flume, the overtopped water plunging into the basin's pool). The usual test, every move
+    below skin/2, is the special case of two equal moves. The list may hold pairs farther
+    apart than radius + skin by now; whoever sums over it tests r_ij < radius per pair.
 
     The list is of particle numbers: whoever permutes the particle arrays must call
     :meth:`invalidate`.
@@ -486,8 +532,8 @@ class VerletList:
         Extra search radius [m], >= 0; 0 rebuilds at every call.
     """
 
-    # the two largest moves are tested against the skin shrunk by this factor, so that rounding
-    # in the distances cannot let a pair at the edge of the radius slip past it
+    # the largest relative move is tested against the skin shrunk by this factor, so that
+    # rounding in the distances cannot let a pair at the edge of the radius slip past it
     _ROUNDING_MARGIN = 1.0 - 1e-9
 
     def __init__(self, grid: CellGrid, radius: float, skin: float):
@@ -506,6 +552,15 @@ class VerletList:
         self._start = np.zeros(1, dtype=np.int64)
         self._index = np.zeros(0, dtype=np.int32)
         self._scratch = SearchScratch()
+        self._boxes = np.empty((grid.n_x * grid.n_z, 4))
+
+    def _holds_every_pair(self, x: np.ndarray, z: np.ndarray) -> bool:
+        """Whether the list still holds every pair closer than the radius (the two tests of
+        the class's description)."""
+        if _two_largest_moves(x, z, self._x0, self._z0) < self._safe_moves:
+            return True
+        bound = _largest_relative_move(self.grid, x, z, self._x0, self._z0, self._boxes)
+        return bound < self._safe_moves
 
     def invalidate(self) -> None:
         """Forget the list: the next :meth:`update` rebuilds it."""
@@ -519,11 +574,7 @@ class VerletList:
     ) -> tuple[np.ndarray, np.ndarray]:
         """``(start, index)`` valid at positions (x, z), rebuilt first if it could miss a pair;
         a rebuilt list leaves out the pairs of two ``fixed`` particles."""
-        if (
-            self._x0 is None
-            or self._x0.size != x.size
-            or not _two_largest_moves(x, z, self._x0, self._z0) < self._safe_moves
-        ):
+        if self._x0 is None or self._x0.size != x.size or not self._holds_every_pair(x, z):
             self._start, self._index = build_neighbour_list(
                 self.grid, x, z, self.radius + self.skin, fixed, self._scratch
             )

@@ -288,7 +288,14 @@ def test_identical_results_with_one_and_two_threads(tmp_path: Path) -> None:
     np.testing.assert_array_equal(index, data["index_1"])
 
 
+def _holds_every_close_pair(start, index, x, z, radius) -> bool:
+    exact = naive.brute_force_neighbours(x, z, radius)
+    return all(exact[i] <= set(index[start[i] : start[i + 1]].tolist()) for i in range(x.size))
+
+
 def test_verlet_list_is_rebuilt_only_when_two_moves_add_up_to_the_skin() -> None:
+    """The cheap test first: while the two largest moves add up to less than the skin, no
+    pair can have closed in by more."""
     from sphflume.sph.neighbours import VerletList
 
     rng = np.random.default_rng(5)
@@ -305,19 +312,61 @@ def test_verlet_list_is_rebuilt_only_when_two_moves_add_up_to_the_skin() -> None
     moved_z[20] += 0.05 * skin
     start, index = verlet.update(moved, moved_z)
     assert verlet.builds == 1
-    exact = naive.brute_force_neighbours(moved, moved_z, radius)
-    for i in range(x.size):
-        listed = set(index[start[i] : start[i + 1]].tolist())
-        assert exact[i] <= listed
-    moved_z[20] += 0.06 * skin  # the two largest moves now add up to more than the skin
-    verlet.update(moved, moved_z)
-    assert verlet.builds == 2
+    assert _holds_every_close_pair(start, index, moved, moved_z, radius)
     verlet.invalidate()
     verlet.update(moved, z)
-    assert verlet.builds == 3
+    assert verlet.builds == 2
     moved[3] = np.nan
     verlet.update(moved, z)
-    assert verlet.builds == 4
+    assert verlet.builds == 3
+
+
+def test_verlet_list_outlasts_moves_that_neighbouring_cells_share() -> None:
+    """Past the two largest moves, the list lasts while the moves of the particles of any
+    two neighbouring cells differ by less than the skin: water that moves together uses up
+    none of it, however far it goes. Two particles closing in on each other do."""
+    from sphflume.sph.neighbours import VerletList
+
+    rng = np.random.default_rng(6)
+    x, z = rng.uniform(0.0, 1.0, 400), rng.uniform(0.0, 0.5, 400)
+    radius, skin = 0.1, 0.02
+    grid = make_cell_grid(-0.2, 1.2, -0.2, 0.7, radius + skin)
+    verlet = VerletList(grid, radius, skin)
+    verlet.update(x, z)
+    # all of it carried 5 skins along x and 3 down, and a little relative motion on top
+    carried_x = x + 5.0 * skin + rng.uniform(-0.2, 0.2, x.size) * skin
+    carried_z = z - 3.0 * skin + rng.uniform(-0.2, 0.2, x.size) * skin
+    start, index = verlet.update(carried_x, carried_z)
+    assert verlet.builds == 1
+    assert _holds_every_close_pair(start, index, carried_x, carried_z, radius)
+    # the left half carried one way and the right half the other: they meet in the middle
+    parted_x = x + np.where(x < 0.5, 0.6, -0.6) * skin
+    start, index = verlet.update(parted_x, z)
+    assert verlet.builds == 2
+    assert _holds_every_close_pair(start, index, parted_x, z, radius)
+
+
+def test_relative_move_bounds_every_close_pair() -> None:
+    """The bound of :func:`_largest_relative_move` is at least |d_i - d_j| for every pair
+    now closer than the cell size, and the box of one cell alone bounds its own pairs."""
+    from sphflume.sph.neighbours import _largest_relative_move
+
+    rng = np.random.default_rng(7)
+    x0, z0 = rng.uniform(0.0, 1.0, 300), rng.uniform(0.0, 0.5, 300)
+    grid = make_cell_grid(0.0, 1.0, 0.0, 0.5, 0.12)
+    boxes = np.empty((grid.n_x * grid.n_z, 4))
+    for _ in range(5):
+        dx, dz = rng.normal(0.0, 0.01, x0.size), rng.normal(0.0, 0.01, x0.size)
+        x, z = x0 + dx, z0 + dz
+        bound = _largest_relative_move(grid, x, z, x0, z0, boxes)
+        close = naive.brute_force_neighbours(x, z, grid.cell_size)
+        largest = max(
+            (np.hypot(dx[i] - dx[j], dz[i] - dz[j]) for i in range(x.size) for j in close[i]),
+            default=0.0,
+        )
+        assert largest <= bound <= 2.0 * np.sqrt(2.0) * np.hypot(dx, dz).max()
+    x[4] = np.nan
+    assert _largest_relative_move(grid, x, z, x0, z0, boxes) == np.inf
 
 
 def test_pairs_of_two_fixed_particles_are_left_out() -> None:
