@@ -19,20 +19,29 @@ sys.path.insert(0, str(ROOT))
 RUN = REPOSITORY / os.environ.get("RUN", "runs/perf/s1_dx005_b5ecc19")
 
 
-def load():
-    """(model, physics, particles, start, index, rates) at the checkpoint."""
+def resumed():
+    """(setup, simulation) of the case resumed from the checkpoint, its clock set."""
     from sphflume.build import build_setup
     from sphflume.case.io import read_case
     from sphflume.checkpoint import CHECKPOINT, read_checkpoint
     from sphflume.simulation import Simulation
-    from sphflume.sph.rates import allocate_rates
 
     case = read_case(REPOSITORY / "cases/saville/config1.toml", overrides=["run.duration=60"])
     setup = build_setup(case)
     simulation = Simulation(setup, Path(tempfile.mkdtemp()), overwrite=True, resume=False)
-    model = simulation.model
     saved = read_checkpoint(RUN / CHECKPOINT)
-    model.restore(saved.particles, saved.steps, saved.force_evaluations)
+    simulation.model.restore(saved.particles, saved.steps, saved.force_evaluations)
+    simulation.t = saved.t
+    for schedule in (simulation.snapshot_times, simulation.probe_times):
+        schedule.due(simulation.t)
+    return setup, simulation
+
+
+def load():
+    """(model, physics, particles, start, index, rates) at the checkpoint."""
+    from sphflume.sph.rates import allocate_rates
+
+    model = resumed()[1].model
     particles = model.particles
     start, index = model.neighbour_list(particles)
     return model, model.physics, particles, start, index, allocate_rates(particles.x.size)

@@ -3,29 +3,15 @@ checkpoint, 150 steps on one thread; at each step where the list must be rebuilt
 of the relative moves, the largest move, and the centre of the cell whose 3x3 block holds the
 widest spread of moves (found by brute force over cells) with the fastest particle in it."""
 
-import tempfile
-from pathlib import Path
-
 import numba
 import numpy as np
-from state import REPOSITORY, RUN
+from state import resumed
 
 numba.set_num_threads(1)
-from sphflume.build import build_setup  # noqa: E402
-from sphflume.case.io import read_case  # noqa: E402
-from sphflume.checkpoint import CHECKPOINT, read_checkpoint  # noqa: E402
-from sphflume.simulation import Simulation  # noqa: E402
 from sphflume.sph import neighbours  # noqa: E402
 
-case = read_case(REPOSITORY / "cases/saville/config1.toml", overrides=["run.duration=60"])
-setup = build_setup(case)
-simulation = Simulation(setup, Path(tempfile.mkdtemp()), overwrite=True, resume=False)
+setup, simulation = resumed()
 model = simulation.model
-saved = read_checkpoint(RUN / CHECKPOINT)
-model.restore(saved.particles, saved.steps, saved.force_evaluations)
-simulation.t = saved.t
-for schedule in (simulation.snapshot_times, simulation.probe_times):
-    schedule.due(simulation.t)
 verlet, grid = model.neighbours, model.neighbours.grid
 update = verlet.update
 
