@@ -293,7 +293,7 @@ def _holds_every_close_pair(start, index, x, z, radius) -> bool:
     return all(exact[i] <= set(index[start[i] : start[i + 1]].tolist()) for i in range(x.size))
 
 
-def test_verlet_list_is_rebuilt_only_when_two_moves_add_up_to_the_skin() -> None:
+def test_verlet_list_is_kept_while_two_moves_add_up_to_less_than_the_skin() -> None:
     """The cheap test first: while the two largest moves add up to less than the skin, no
     pair can have closed in by more."""
     from sphflume.sph.neighbours import VerletList
