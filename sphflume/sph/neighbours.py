@@ -532,8 +532,8 @@ class VerletList:
         Extra search radius [m], >= 0; 0 rebuilds at every call.
     """
 
-    # the largest relative move is tested against the skin shrunk by this factor, so that
-    # rounding in the distances cannot let a pair at the edge of the radius slip past it
+    # both tests compare their bound with the skin shrunk by this factor, so that rounding in
+    # the distances cannot let a pair at the edge of the radius slip past it
     _ROUNDING_MARGIN = 1.0 - 1e-9
 
     def __init__(self, grid: CellGrid, radius: float, skin: float):
