@@ -16,7 +16,8 @@ from pathlib import Path
 from typing import Any
 
 SCHEMA_MODULE = "sphflume.case.schema"
-GENERATED = Path(__file__).resolve().parent.parent / "reference" / "_generated" / "case_file_keys.md"
+DOCS = Path(__file__).resolve().parent.parent
+GENERATED = DOCS / "reference" / "_generated" / "case_file_keys.md"
 
 # The unit is the description's parenthesised SI unit, "(m)", "(kg/m^3)", "(-)" for a ratio.
 _UNIT = re.compile(r"\((-|[a-zA-Z]+(?:\^\d)?(?:/[a-zA-Z]+(?:\^\d)?)?)\)")
@@ -104,7 +105,8 @@ def _type(node: dict[str, Any], defs: dict[str, Any]) -> str:
         ("maximum", "<="),
     ):
         if key in node:
-            limits.append(f"{sign} {node[key]:g}" if isinstance(node[key], float) else f"{sign} {node[key]}")
+            value = node[key]
+            limits.append(f"{sign} {value:g}" if isinstance(value, float) else f"{sign} {value}")
     if "minLength" in node:
         limits.append(f"at least {node['minLength']} character(s)")
     if "pattern" in node:
@@ -152,9 +154,8 @@ def _section(
             f"| `{key}` | {_escape(_type(prop, defs))} | {_default(model, key)} | "
             f"{_unit(description)} | {_escape(description)} |"
         )
-        if _ref_name(prop) or "discriminator" in prop:
-            nested.append((key, prop))
-        elif prop.get("type") == "array" and _ref_name(prop.get("items", {})):
+        is_array_of_tables = prop.get("type") == "array" and _ref_name(prop.get("items", {}))
+        if _ref_name(prop) or "discriminator" in prop or is_array_of_tables:
             nested.append((key, prop))
     if rows:
         out.append("| key | type and allowed values | default | unit | description |")
@@ -234,7 +235,8 @@ def case_reference_markdown() -> str:
             else:
                 state = f"Optional: default `{_toml(default)}`."
         description = prop.get("description")
-        _property(key, prop, defs, module, out, 1, lead=state + (" " + _escape(description) if description else ""))
+        lead = state + (" " + _escape(description) if description else "")
+        _property(key, prop, defs, module, out, 1, lead=lead)
     return "\n".join(out).rstrip() + "\n"
 
 
