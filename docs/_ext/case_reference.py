@@ -50,7 +50,7 @@ def _ref_name(node: dict[str, Any]) -> str | None:
 def _toml(value: Any) -> str:
     """A default as it would be written in TOML."""
     if value is None:
-        return "unset"
+        return "not set"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
@@ -111,7 +111,7 @@ def _type(node: dict[str, Any], defs: dict[str, Any]) -> str:
         limits.append(f"at least {node['minLength']} character(s)")
     if "pattern" in node:
         limits.append(f"matching `{node['pattern']}`")
-    return text + (", " + ", ".join(limits) if limits else "")
+    return text + (" (" + ", ".join(limits) + ")" if limits else "")
 
 
 def _default(model: Any, key: str) -> str:

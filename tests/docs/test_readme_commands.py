@@ -84,7 +84,7 @@ def test_quick_commands_run(page: str, line: int, lang: str, body: str, tmp_path
 
 @pytest.mark.slow
 def test_the_readme_tour_runs(tmp_path: Path) -> None:
-    """The README's coarse Saville run, reading its Q* and plotting it (about two minutes)."""
+    """The README's coarse Saville run, reading its Q* and plotting it (two to three minutes)."""
     readme = [b for b in blocks("slow") if b[0] == "README.md"]
     assert readme, "README.md marks no slow blocks"
     printed = ""
