@@ -10,6 +10,8 @@ on the Python path, so the code under test is this checkout's.
 
 from __future__ import annotations
 
+import importlib.util
+import json
 import os
 import re
 import shlex
@@ -93,4 +95,13 @@ def test_the_readme_tour_runs(tmp_path: Path) -> None:
         assert result.returncode == 0, f"{page}:{line}\n{body}\n{result.stdout}\n{result.stderr}"
         printed += result.stdout
     assert "Q* " in printed
-    assert (tmp_path / "runs" / "saville1_coarse" / "report" / "overtopping.png").is_file()
+    run = tmp_path / "runs" / "saville1_coarse"
+    assert (run / "report" / "overtopping.png").is_file()
+    # and the outputs reference names every key this run wrote
+    spec = importlib.util.spec_from_file_location(
+        "_outputs", Path(__file__).with_name("test_outputs_reference.py")
+    )
+    outputs = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(outputs)
+    summary = json.loads((run / "summary.json").read_text(encoding="utf-8"))
+    assert not outputs.undocumented(summary)

@@ -7,6 +7,7 @@ Changelog form, an [Unreleased] section first, at most 150 lines for the first v
 
 from __future__ import annotations
 
+import importlib.util
 import re
 from pathlib import Path
 
@@ -63,3 +64,15 @@ def test_changelog_is_by_version() -> None:
     for line in text.splitlines():
         if line.startswith("### "):
             assert line[4:] in {"Added", "Changed", "Deprecated", "Removed", "Fixed", "Security"}
+
+
+def test_readme_lists_every_command() -> None:
+    spec = importlib.util.spec_from_file_location(
+        "_cli_reference", ROOT / "docs" / "_ext" / "cli_reference.py"
+    )
+    cli = importlib.util.module_from_spec(spec)
+    assert spec.loader is not None
+    spec.loader.exec_module(cli)
+    text = README.read_text(encoding="utf-8")
+    missing = [name for name in cli.command_names() if f"| `sphflume {name}" not in text]
+    assert not missing, f"commands not in the README's table: {missing}"
