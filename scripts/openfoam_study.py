@@ -24,7 +24,13 @@ def main() -> None:
     parser.add_argument("--work", type=Path, required=True, help="folder of the case folders")
     parser.add_argument("--config", type=int, nargs="+", default=[1, 2, 3, 4])
     parser.add_argument("--dx", type=float, nargs="+", default=[0.1])
-    parser.add_argument("--wave-height", type=float, default=1.09)
+    parser.add_argument(
+        "--wave-height",
+        type=float,
+        default=None,
+        help="the inlet wave's height (m); default: the case's (the height sphflume's paddle "
+        "is asked for: OpenFOAM's inlet wave of 1.0 m reaches x = 7 m as high as sphflume's)",
+    )
     parser.add_argument("--duration", type=float, default=40.0)
     parser.add_argument("--read-only", action="store_true", help="read what has run; run nothing")
     args = parser.parse_args()

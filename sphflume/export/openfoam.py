@@ -19,7 +19,10 @@ What is the same and what is not (the choices behind them are in the docs' valid
   a vertical line (v1912 has no ``interfaceHeight`` function object);
 - the overtopping line: the water's volume flux through the faces of a vertical line at the
   crest's seaward edge, every time step; the reader integrates it in time;
-- the basin: its floor is an open outlet, so overtopped water leaves and never returns.
+- the basin: closed, as sphflume's, but ``basin_depth`` deep (5 m below the crest by
+  default), so that it holds a 40 s run's overtopped water far below the crest and none
+  returns. (An open outlet in its floor, at the atmosphere's p_rgh, drove air through the
+  basin at 200 m/s in v1912 once water fell into it.)
 """
 
 from __future__ import annotations
@@ -56,7 +59,9 @@ class ExportSettings:
     ``wave_height``: the inlet wave's height (m), by default the case's target height;
     ``dx``: cells along x (m), by default the case's particle spacing; ``dz_fine``: cells in z
     through the free-surface band and over the structure (m), by default dx / 2; ``duration``:
-    simulated time (s), by default the case's ``run.duration``.
+    simulated time (s), by default the case's ``run.duration``; ``basin_depth``: the basin
+    floor's depth below the crest (m), deeper than sphflume's so that the closed basin holds
+    what overtops.
     """
 
     wave_height: float | None = None
@@ -65,6 +70,7 @@ class ExportSettings:
     dz_fine: float | None = None
     duration: float | None = None
     max_courant: float = 0.5
+    basin_depth: float = 5.0
 
 
 @dataclass(frozen=True)
@@ -88,12 +94,13 @@ def export_openfoam(
     settings = settings or ExportSettings()
     folder = Path(folder)
     wave = _wave(case, settings)
+    case = _with_basin_depth(case, settings.basin_depth)
     profile = make_profile(case.flume)
-    crest_x, basin = _crest_and_basin(case)
+    crest_x = _crest_x(case)
     dx = settings.dx or case.numerics.particle_spacing
     dz = settings.dz_fine or 0.5 * dx
     spacing = _spacing(case, profile, dx, dz)
-    mesh = build_flume_mesh(profile, spacing, basin, {OVERTOPPING_ZONE: crest_x})
+    mesh = build_flume_mesh(profile, spacing, {OVERTOPPING_ZONE: crest_x})
     duration = settings.duration or case.run.duration
     folder.mkdir(parents=True, exist_ok=True)
     write_polymesh(mesh, folder, THICKNESS)
@@ -144,14 +151,18 @@ def _wave(case: Case, settings: ExportSettings) -> dict[str, float]:
     }
 
 
-def _crest_and_basin(case: Case) -> tuple[float, tuple[float, float] | None]:
+def _with_basin_depth(case: Case, depth: float) -> Case:
     shape = case.flume.shape
     if not isinstance(shape, BeachStructureShape):
         raise ExportError(
             "flume.shape: the OpenFOAM flume needs a beach_structure (a crest and basin)"
         )
-    bed, crest_x = beach_structure_points(shape, case.flume.water_depth)
-    return crest_x, (float(bed[-2, 0]), float(bed[-1, 0]))
+    flume = case.flume.model_copy(update={"shape": shape.model_copy(update={"basin_depth": depth})})
+    return case.model_copy(update={"flume": flume})
+
+
+def _crest_x(case: Case) -> float:
+    return beach_structure_points(case.flume.shape, case.flume.water_depth)[1]
 
 
 def _spacing(case: Case, profile: FlumeProfile, dx: float, dz: float) -> MeshSpacing:
@@ -173,8 +184,7 @@ def _dictionary(folder: Path, location: str, name: str, body: str, cls: str = "d
 
 
 def _write_fields(folder: Path, alpha: np.ndarray) -> None:
-    """Initial fields: the water at rest, the outlet at the same p_rgh as the atmosphere (any
-    other value blows air through the empty basin)."""
+    """Initial fields: the water at rest in the flume, the basin dry."""
     values = "\n".join(f"{a:.6g}" for a in alpha)
     _dictionary(
         folder,
@@ -190,7 +200,6 @@ boundaryField
 {{
     inlet {{ type waveAlpha; value uniform 0; }}
     atmosphere {{ type inletOutlet; inletValue uniform 0; value uniform 0; }}
-    outlet {{ type inletOutlet; inletValue uniform 0; value uniform 0; }}
     walls {{ type zeroGradient; }}
     frontAndBack {{ type empty; }}
 }}
@@ -208,7 +217,6 @@ boundaryField
 {
     inlet { type waveVelocity; value uniform (0 0 0); }
     atmosphere { type pressureInletOutletVelocity; value uniform (0 0 0); }
-    outlet { type pressureInletOutletVelocity; value uniform (0 0 0); }
     walls { type noSlip; }
     frontAndBack { type empty; }
 }
@@ -226,7 +234,6 @@ boundaryField
 {
     inlet { type fixedFluxPressure; value uniform 0; }
     atmosphere { type totalPressure; p0 uniform 0; value uniform 0; }
-    outlet { type totalPressure; p0 uniform 0; value uniform 0; }
     walls { type fixedFluxPressure; value uniform 0; }
     frontAndBack { type empty; }
 }
@@ -347,7 +354,7 @@ ddtSchemes { default Euler; }
 gradSchemes { default Gauss linear; }
 divSchemes
 {
-    div(rhoPhi,U) Gauss linearUpwind grad(U);
+    div(rhoPhi,U) Gauss limitedLinearV 1;
     div(phi,alpha) Gauss vanLeer;
     div(phirb,alpha) Gauss linear;
     div(((rho*nuEff)*dev2(T(grad(U))))) Gauss linear;
@@ -366,15 +373,10 @@ solvers
 {
     "alpha.water.*"
     {
-        nAlphaCorr 2;
-        nAlphaSubCycles 1;
+        nAlphaCorr 1;
+        nAlphaSubCycles 2;
         cAlpha 1;
-        MULESCorr yes;
-        nLimiterIter 5;
-        solver smoothSolver;
-        smoother symGaussSeidel;
-        tolerance 1e-8;
-        relTol 0;
+        MULESCorr no;
     }
     "pcorr.*" { solver PCG; preconditioner DIC; tolerance 1e-5; relTol 0; }
     p_rgh { solver GAMG; smoother DIC; tolerance 1e-7; relTol 0.05; }
@@ -427,6 +429,7 @@ cd "$(dirname "$0")"
 if [ -z "${WM_PROJECT_DIR:-}" ] && [ -d /usr/share/openfoam/etc ]; then
     export WM_PROJECT_DIR=/usr/share/openfoam
 fi
+grep -m1 "model name" /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//' > machine.txt || true
 [ -f log.checkMesh ] || checkMesh > log.checkMesh 2>&1 || { cat log.checkMesh; exit 1; }
 interFoam >> log.interFoam 2>&1
 """,

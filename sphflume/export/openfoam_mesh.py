@@ -144,13 +144,11 @@ def column_nodes(bed: np.ndarray, dx: float) -> tuple[np.ndarray, np.ndarray, np
 def build_flume_mesh(
     profile: FlumeProfile,
     spacing: MeshSpacing,
-    outflow_floor: tuple[float, float] | None = None,
     zone_lines: dict[str, float] | None = None,
 ) -> FlumeMesh:
     """The mesh of ``profile`` from the bed to ``profile.wall_top``.
 
-    ``outflow_floor`` = (x0, x1): the bed faces between these x form the ``outlet`` patch (a
-    basin floor through which overtopped water leaves); ``zone_lines`` names vertical column
+    ``zone_lines`` names vertical column
     lines whose internal faces above the bed form a face zone (normals along +x), e.g. the
     overtopping line. Each zone line's x must be a bed vertex or is added as a column line.
     """
@@ -201,7 +199,7 @@ def build_flume_mesh(
             cells.append(polygon)
 
     xz = np.array(points)
-    return _faces(xz, cells, x[0], x[-1], top, outflow_floor, zone_lines)
+    return _faces(xz, cells, x[0], top, zone_lines)
 
 
 def _bottom_cell_top(
@@ -243,7 +241,7 @@ def _point_at(line: list[tuple[float, int]], z: float) -> int:
     raise ValueError(f"no point at z = {z} on a column line")
 
 
-def _faces(xz, cells, x_start, x_end, top, outflow_floor, zone_lines) -> FlumeMesh:
+def _faces(xz, cells, x_start, top, zone_lines) -> FlumeMesh:
     """Internal faces (each the run of consecutive polygon edges that two cells share, so that
     two cells never have two faces between them) and boundary faces, in OpenFOAM's order."""
     other: dict[tuple[int, int], int] = {}  # directed edge (a, b) of a cell -> that cell
@@ -254,7 +252,6 @@ def _faces(xz, cells, x_start, x_end, top, outflow_floor, zone_lines) -> FlumeMe
     boundary: dict[str, list[tuple[int, tuple[int, ...]]]] = {
         "inlet": [],
         "atmosphere": [],
-        "outlet": [],
         "walls": [],
     }
     for c, polygon in enumerate(cells):
@@ -262,7 +259,7 @@ def _faces(xz, cells, x_start, x_end, top, outflow_floor, zone_lines) -> FlumeMe
         for neighbour, chain in runs:
             if neighbour is None:
                 for a, b in zip(chain[:-1], chain[1:], strict=True):
-                    name = _patch_of(xz[a], xz[b], x_start, x_end, top, outflow_floor)
+                    name = _patch_of(xz[a], xz[b], x_start, top)
                     boundary[name].append((c, (a, b)))
             elif neighbour > c:
                 internal.append((c, neighbour, tuple(chain)))
@@ -294,15 +291,11 @@ def _edge_runs(polygon: list[int], across: list[int | None]) -> list[tuple[int |
     return runs
 
 
-def _patch_of(pa, pb, x_start, x_end, top, outflow_floor) -> str:
+def _patch_of(pa, pb, x_start, top) -> str:
     if pa[0] == pb[0] == x_start:
         return "inlet"
     if pa[1] == pb[1] == top:
         return "atmosphere"
-    if outflow_floor is not None and pa[1] == pb[1]:
-        lo, hi = outflow_floor
-        if lo <= min(pa[0], pb[0]) and max(pa[0], pb[0]) <= hi:
-            return "outlet"
     return "walls"
 
 
@@ -327,7 +320,6 @@ def write_polymesh(mesh: FlumeMesh, folder: Path, thickness: float) -> None:
     for name, kind in (
         ("inlet", "patch"),
         ("atmosphere", "patch"),
-        ("outlet", "patch"),
         ("walls", "wall"),
     ):
         start = len(faces)

@@ -27,6 +27,7 @@ from sphflume.build import build_setup
 from sphflume.case.io import case_to_dict, validate_saved_case
 from sphflume.diagnostics.recorder import line_summary
 from sphflume.export.openfoam import GAUGE_SAMPLE, OPENFOAM_VERSION, THICKNESS
+from sphflume.machine import describe
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
 
@@ -60,6 +61,8 @@ def read_openfoam_run(case_folder: str | Path, out: str | Path) -> dict[str, Any
         "simulated_time_s": float(t[-1]),
         "steps": _steps(case_folder),
         "wall_time_s": _wall_time(case_folder),
+        "machine": _machine(case_folder),
+        "threads": 1,  # interFoam in serial
         "overtopping": overtopping,
         "read": {
             "date": datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC"),
@@ -211,6 +214,14 @@ def _write_crest(case_folder: Path, t: np.ndarray, crest_x: float, out: Path) ->
     for row in zip(t, _on(t, alpha, depth), _on(t, alpha, velocity), strict=True):
         series.append(list(row))
     series.flush()
+
+
+def _machine(case_folder: Path) -> str:
+    """The CPU the run recorded at its start (run.sh), else this machine's."""
+    path = case_folder / "machine.txt"
+    if path.exists() and path.read_text(encoding="utf-8").strip():
+        return path.read_text(encoding="utf-8").strip()
+    return describe()["cpu"]
 
 
 def _log_lines(case_folder: Path) -> list[str]:

@@ -3,7 +3,6 @@ mesh, run it (resuming a stopped run), read it back, and keep what the Saville p
 
 from __future__ import annotations
 
-import csv
 import json
 import subprocess
 from collections.abc import Iterable
@@ -12,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from sphflume.case.io import read_case
+from sphflume.export.crosscode import keep_run
 from sphflume.export.openfoam import ExportSettings, export_openfoam
 from sphflume.export.openfoam_reader import OpenFoamRunError, read_openfoam_run
-from sphflume.output.summary import write_json
 
 KEPT = Path("docs") / "validation" / "openfoam_runs"
 DECIMATED_INTERVAL = 0.1  # s between the kept samples of the gauge and crest series
@@ -29,7 +28,7 @@ def run_study(
     work: Path,
     configs: Iterable[int],
     spacings: Iterable[float],
-    wave_height: float,
+    wave_height: float | None,
     duration: float,
     run: bool = True,
     kept: Path | None = None,
@@ -67,22 +66,10 @@ def keep(folder: Path, kept: Path) -> Path:
     """Read the run in ``folder`` and keep its summary, per-wave table and decimated series."""
     read = folder / "sphflume_run"
     summary = read_openfoam_run(folder, read)
-    kept.mkdir(parents=True, exist_ok=True)
-    write_json(kept / "summary.json", summary)
-    _wave_table(summary, kept / "waves.csv")
+    keep_run(read, kept, summary, summary["overtopping"])
     for name in ("gauges.csv", "crest.csv", "overtopping.csv"):
         _decimate(read / name, kept / name)
     return kept
-
-
-def _wave_table(summary: dict, path: Path) -> None:
-    waves = (summary.get("overtopping") or {}).get("waves") or []
-    columns = ["wave", "t_start_s", "t_end_s", "overtopped_volume_m2", "offshore_height_m"]
-    with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(columns)
-        for wave in waves:
-            writer.writerow([wave.get(c) for c in columns])
 
 
 def _decimate(source: Path, target: Path) -> None:

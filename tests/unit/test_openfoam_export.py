@@ -29,14 +29,14 @@ CONFIG1 = ROOT / "cases" / "saville" / "config1.toml"
 
 @pytest.fixture(scope="module")
 def saville():
-    case = read_case(CONFIG1)
-    profile = make_profile(case.flume)
     from sphflume.export import openfoam
 
+    case = openfoam._with_basin_depth(read_case(CONFIG1), 5.0)
+    profile = make_profile(case.flume)
     spacing = openfoam._spacing(case, profile, 0.2, 0.1)
-    crest_x, basin = openfoam._crest_and_basin(case)
-    mesh = build_flume_mesh(profile, spacing, basin, {OVERTOPPING_ZONE: crest_x})
-    return case, profile, mesh, crest_x, basin
+    crest_x = openfoam._crest_x(case)
+    mesh = build_flume_mesh(profile, spacing, {OVERTOPPING_ZONE: crest_x})
+    return case, profile, mesh, crest_x
 
 
 def _polygon_area(points: np.ndarray) -> float:
@@ -50,7 +50,7 @@ def _length(points: np.ndarray, chain) -> float:
 
 
 def test_cells_fill_the_flume_above_the_bed_exactly(saville):
-    _, profile, mesh, _, _ = saville
+    _, profile, mesh, _ = saville
     bed = profile.bed
     outline = np.vstack([bed, [[bed[-1, 0], profile.wall_top], [bed[0, 0], profile.wall_top]]])
     areas = [_polygon_area(mesh.points_xz[c]) for c in mesh.cells]
@@ -61,7 +61,7 @@ def test_cells_fill_the_flume_above_the_bed_exactly(saville):
 def test_every_cell_is_closed_by_its_faces(saville):
     """Each face's chain runs counter-clockwise round its owner and clockwise round its
     neighbour: the chains of a cell's faces add up to its whole outline."""
-    _, _, mesh, _, _ = saville
+    _, _, mesh, _ = saville
     outline = np.zeros((mesh.n_cells, 2))
     p = mesh.points_xz
     for owner, neighbour, chain in mesh.internal:
@@ -75,7 +75,7 @@ def test_every_cell_is_closed_by_its_faces(saville):
 
 
 def test_internal_faces_are_in_openfoam_order_and_unique_per_pair(saville):
-    _, _, mesh, _, _ = saville
+    _, _, mesh, _ = saville
     pairs = [(o, n) for o, n, _ in mesh.internal]
     assert all(o < n for o, n in pairs)
     assert pairs == sorted(pairs)
@@ -83,21 +83,18 @@ def test_internal_faces_are_in_openfoam_order_and_unique_per_pair(saville):
 
 
 def test_the_bed_is_the_profile_not_a_staircase(saville):
-    """The wall and outlet faces lie on the bed polyline and the end walls, and their
-    lengths add up to the profile's."""
-    _, profile, mesh, _, basin = saville
+    """The wall faces lie on the bed polyline and the end wall, and their lengths add up to
+    the profile's."""
+    _, profile, mesh, _ = saville
     bed = profile.bed
     p = mesh.points_xz
-    solid = [*mesh.boundary["walls"], *mesh.boundary["outlet"]]
+    solid = mesh.boundary["walls"]
     for _, chain in solid:
         for point in p[list(chain)]:
             assert _distance_to_polyline(point, bed) < 1e-9 or point[0] == bed[-1, 0]
     bed_length = float(np.linalg.norm(np.diff(bed, axis=0), axis=1).sum())
     end_wall = profile.wall_top - bed[-1, 1]
     assert sum(_length(p, c) for _, c in solid) == pytest.approx(bed_length + end_wall, rel=1e-12)
-    assert sum(_length(p, c) for _, c in mesh.boundary["outlet"]) == pytest.approx(
-        basin[1] - basin[0], rel=1e-12
-    )
     assert sum(_length(p, c) for _, c in mesh.boundary["inlet"]) == pytest.approx(
         profile.wall_top - bed[0, 1], rel=1e-12
     )
@@ -107,7 +104,7 @@ def test_the_water_at_rest_is_the_still_water(saville):
     """Each cell's water fraction is its area below still water, in the water's extent: the
     water's area is that of the still water over the profile, and only the cells the
     still-water level or the contact line cut are partly wet."""
-    _, profile, mesh, _, _ = saville
+    _, profile, mesh, _ = saville
     alpha = mesh.water_fractions(profile.still_water_level, profile.water_x_range)
     partly = (alpha > 1e-12) & (alpha < 1.0 - 1e-12)
     assert 0 < partly.sum() <= 3
@@ -120,7 +117,7 @@ def test_the_water_at_rest_is_the_still_water(saville):
 
 
 def test_the_overtopping_line_is_a_zone_from_crest_to_top(saville):
-    _, profile, mesh, crest_x, _ = saville
+    _, profile, mesh, crest_x = saville
     faces = [mesh.internal[k] for k in mesh.zones[OVERTOPPING_ZONE]]
     p = mesh.points_xz
     assert all(np.all(p[list(chain), 0] == crest_x) for _, _, chain in faces)
@@ -145,8 +142,16 @@ def test_export_writes_a_case_folder(tmp_path):
     exported = export_openfoam(case, tmp_path, ExportSettings(dx=0.3, wave_height=1.09))
     for name in ("points", "faces", "owner", "neighbour", "boundary", "faceZones"):
         assert (tmp_path / "constant" / "polyMesh" / name).exists()
-    for name in ("0/U", "0/p_rgh", "0/alpha.water", "constant/waveProperties",
-                 "system/controlDict", "system/fvSchemes", "system/fvSolution", "run.sh"):
+    for name in (
+        "0/U",
+        "0/p_rgh",
+        "0/alpha.water",
+        "constant/waveProperties",
+        "system/controlDict",
+        "system/fvSchemes",
+        "system/fvSolution",
+        "run.sh",
+    ):
         assert (tmp_path / name).exists(), name
     waves = (tmp_path / "constant" / "waveProperties").read_text()
     assert "waveHeight 1.09;" in waves and "wavePeriod 4.73;" in waves
@@ -154,14 +159,16 @@ def test_export_writes_a_case_folder(tmp_path):
     record = json.loads((tmp_path / "sphflume_case.json").read_text())
     assert record["mesh"]["cells"] == exported.cells
     assert record["crest_x"] == pytest.approx(28.35)
+    assert record["case"]["flume"]["shape"]["basin_depth"] == 5.0  # holds what overtops
 
 
 @pytest.mark.skipif(shutil.which("checkMesh") is None, reason="OpenFOAM is not installed")
 def test_openfoam_accepts_the_mesh(tmp_path):
     export_openfoam(read_case(CONFIG1), tmp_path, ExportSettings(dx=0.3))
     env = {"WM_PROJECT_DIR": "/usr/share/openfoam", "PATH": "/usr/bin:/bin"}
-    result = subprocess.run(["checkMesh", "-case", str(tmp_path)], capture_output=True, text=True,
-                            env=env, check=False)
+    result = subprocess.run(
+        ["checkMesh", "-case", str(tmp_path)], capture_output=True, text=True, env=env, check=False
+    )
     assert "Mesh OK." in result.stdout, result.stdout[-3000:]
 
 
@@ -179,8 +186,10 @@ def _fake_run(folder: Path, case, t: np.ndarray, eta, flux, restart_at: float) -
             out = folder / "postProcessing" / name / f"{start:g}"
             out.mkdir(parents=True, exist_ok=True)
             header = "".join(f"# Probe {k} ({x} 0.05 {z})\n" for k, z in enumerate(zs))
-            rows = [f"{tk} " + " ".join("1" if z < s else "0" for z in zs)
-                    for tk, s in zip(t[piece], surface[piece], strict=True)]
+            rows = [
+                f"{tk} " + " ".join("1" if z < s else "0" for z in zs)
+                for tk, s in zip(t[piece], surface[piece], strict=True)
+            ]
             (out / "alpha.water").write_text(header + "#  Time\n" + "\n".join(rows) + "\n")
             vec = [f"{tk} " + " ".join("(2 0 0)" for _ in zs) for tk in t[piece]]
             if gauge is None:
@@ -189,9 +198,11 @@ def _fake_run(folder: Path, case, t: np.ndarray, eta, flux, restart_at: float) -
     for start, piece in ((0.0, steps < restart_at + 0.1), (restart_at, steps >= restart_at)):
         out = folder / "postProcessing" / "overtopping" / f"{start:g}"
         out.mkdir(parents=True, exist_ok=True)
-        np.savetxt(out / "surfaceFieldValue.dat",
-                   np.column_stack([steps[piece], flux(steps[piece]) * THICKNESS]),
-                   header="Time sum(alphaPhi0.water)")
+        np.savetxt(
+            out / "surfaceFieldValue.dat",
+            np.column_stack([steps[piece], flux(steps[piece]) * THICKNESS]),
+            header="Time sum(alphaPhi0.water)",
+        )
 
 
 def test_reader_gives_sphflume_series_and_summary(tmp_path):
@@ -209,15 +220,15 @@ def test_reader_gives_sphflume_series_and_summary(tmp_path):
 
     _fake_run(folder, case, t, eta, flux, restart_at=20.0)
     summary = read_openfoam_run(folder, tmp_path / "run")
-    gauges = np.genfromtxt(tmp_path / "run" / "gauges.csv", delimiter=",", names=True,
-                           comments="#")
+    gauges = np.genfromtxt(tmp_path / "run" / "gauges.csv", delimiter=",", names=True, comments="#")
     np.testing.assert_allclose(gauges["offshore"], eta(gauges["t"]), atol=GAUGE_SAMPLE)
-    line = np.genfromtxt(tmp_path / "run" / "overtopping.csv", delimiter=",", names=True,
-                         comments="#")
-    np.testing.assert_allclose(line["volume_m2"], 0.05 * np.maximum(line["t"] - 5.0, 0.0),
-                               atol=2e-4)
-    crest = np.genfromtxt(tmp_path / "run" / "crest.csv", delimiter=",", names=True,
-                          comments="#")
+    line = np.genfromtxt(
+        tmp_path / "run" / "overtopping.csv", delimiter=",", names=True, comments="#"
+    )
+    np.testing.assert_allclose(
+        line["volume_m2"], 0.05 * np.maximum(line["t"] - 5.0, 0.0), atol=2e-4
+    )
+    crest = np.genfromtxt(tmp_path / "run" / "crest.csv", delimiter=",", names=True, comments="#")
     np.testing.assert_allclose(crest["depth_m"], 0.2, atol=GAUGE_SAMPLE)
     np.testing.assert_allclose(crest["velocity_m_s"], 2.0, rtol=1e-9)
     assert summary["status"] == "completed"
