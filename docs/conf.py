@@ -52,6 +52,7 @@ exclude_patterns = [
     "**/*_runs",
     "benchmarks",
     "reference/_generated",
+    "validation/saville_crosscode.md",  # generated, included by validation/saville.md
 ]
 
 html_theme = "alabaster"
