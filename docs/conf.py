@@ -52,7 +52,9 @@ exclude_patterns = [
     "**/*_runs",
     "benchmarks",
     "reference/_generated",
-    "validation/saville_crosscode.md",  # generated, included by validation/saville.md
+    # generated, included by validation/saville.md
+    "validation/saville_crosscode.md",
+    "validation/saville_resolution.md",
 ]
 
 html_theme = "alabaster"

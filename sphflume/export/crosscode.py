@@ -16,12 +16,14 @@ import numpy as np
 
 from sphflume.diagnostics.flume_analysis import period_heights
 from sphflume.output.series import CsvSeries
+from sphflume.studies.resolution import richardson
 
 # The window of the earlier comparisons with DualSPHysics (cases/saville/DIAGNOSIS.md): waves
 # 2-6 of sphflume's first runs at the toe. The same times for every code.
 FIXED_WINDOW = (14.75, 33.83)
 OFFSHORE_PERIODS = range(1, 5)  # windows [kT, (k+1)T) at x = 7 m, before reflection returns
 TOE_PERIODS = range(2, 7)
+GENERATED = "<!-- written by scripts/saville_crosscode.py from the kept runs; do not edit -->"
 COMPARED_DURATION = 40.0  # s: the wall times compared are for this much simulated time
 GRAVITY = 9.81
 
@@ -199,7 +201,7 @@ def page(sphflume: dict, openfoam: dict, dualsphysics: dict) -> str:
         ("DualSPHysics 5.4", _by_config(dualsphysics), "dp"),
     )
     lines = [
-        "<!-- written by scripts/saville_crosscode.py from the kept runs; do not edit -->",
+        GENERATED,
         "",
         *TABLE_HEADER,
     ]
@@ -226,3 +228,84 @@ def page(sphflume: dict, openfoam: dict, dualsphysics: dict) -> str:
             ratio = "-" if not (q and finest) else f"{q / finest:.2f}"
             against.append(f"| {config} | {size:g} | {ratio} | {change} |")
     return "\n".join(lines + against) + "\n"
+
+
+def resolution_rows(sphflume: dict, openfoam: dict) -> list[str]:
+    """The resolution table of sphflume's Q* (waves 2-6) per configuration: each spacing's Q*
+    and wall time, the Richardson extrapolation, and each spacing's error against the finest
+    OpenFOAM mesh (the reference) and against the extrapolation."""
+    lines = [
+        "| configuration | Q* at dx 0.1 / 0.075 / 0.05 m | extrapolated (dx -> 0) | "
+        "reference: finest OpenFOAM mesh | error against the reference, dx 0.1 / 0.075 / "
+        "0.05 m | error against the extrapolation | wall time for 40 s (s) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    foam = _by_config(openfoam)
+    for config, runs in sorted(_by_config(sphflume).items()):
+        dx = [size for size, _ in runs]
+        q = [run["crosscode"]["q_star_waves_2_6"] for _, run in runs]
+        walls = [wall_time_for(run["summary"], COMPARED_DURATION) for _, run in runs]
+        extrapolation = richardson(dx, q)
+        reference, label = None, "-"
+        if foam.get(config):
+            size, run = foam[config][-1]
+            reference = run["crosscode"]["q_star_waves_2_6"]
+            label = f"{_cell(reference)} (dx {size:g} m)"
+        lines.append(
+            f"| {config} | {' / '.join(_cell(v) for v in q)} | "
+            f"{_cell(extrapolation.value)} ({extrapolation.note}) | {label} | "
+            f"{_errors(q, reference)} | {_errors(q, extrapolation.value)} | "
+            f"{' / '.join('-' if w is None else f'{w:,.0f}' for w in walls)} |"
+        )
+    return lines
+
+
+def _errors(values: list, reference: float | None) -> str:
+    if not reference:
+        return "-"
+    return " / ".join(
+        "-" if v is None else f"{100.0 * (v / reference - 1.0):+.0f} %" for v in values
+    )
+
+
+def error_plot(path: Path, sphflume: dict, openfoam: dict) -> None:
+    """Each configuration's |Q* - reference| / reference against the wall time, sphflume's
+    spacings and OpenFOAM's coarser meshes, the reference the finest OpenFOAM mesh."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(figsize=(7.0, 4.5))
+    foam = _by_config(openfoam)
+    for config, runs in sorted(_by_config(sphflume).items()):
+        if not foam.get(config):
+            continue
+        reference = foam[config][-1][1]["crosscode"]["q_star_waves_2_6"]
+        for code, marker, series in (("sphflume", "o", runs), ("OpenFOAM", "s", foam[config][:-1])):
+            points = [
+                (
+                    wall_time_for(run["summary"], COMPARED_DURATION),
+                    abs(run["crosscode"]["q_star_waves_2_6"] / reference - 1.0),
+                )
+                for _, run in series
+                if run["crosscode"].get("q_star_waves_2_6") is not None
+            ]
+            points = [(w, e) for w, e in points if w]
+            if points:
+                axes.plot(
+                    *zip(*points, strict=True),
+                    marker=marker,
+                    linestyle="-",
+                    label=f"configuration {config}, {code}",
+                )
+    axes.set_xscale("log")
+    axes.set_yscale("log")
+    axes.set_xlabel("wall time for 40 s simulated (s)")
+    axes.set_ylabel("|Q* / Q*(finest OpenFOAM mesh) - 1|")
+    axes.set_title("Saville: error against the VOF flume's finest mesh")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend(fontsize=7)
+    figure.tight_layout()
+    figure.savefig(path, dpi=100)
+    plt.close(figure)

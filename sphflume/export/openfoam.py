@@ -50,6 +50,7 @@ OVERTOPPING_ZONE = "overtoppingLine"
 THICKNESS = 0.1  # m along y: the mesh is one cell thick
 GAUGE_SAMPLE = 0.01  # m between the points of a gauge's vertical line
 AIR = {"rho": 1.0, "nu": 1.48e-5}
+DAMPED_SPEED = 20.0  # m/s: cells faster than this (air only) have their momentum damped
 
 
 @dataclass(frozen=True)
@@ -345,6 +346,30 @@ functions
 }}
 """,
     )
+    # Air trapped under a plunging breaker in a cell at the toe accelerated without bound
+    # (6,000 m/s, dt -> 1e-78 at t = 17.5 s, dx 0.1 m); damping the momentum of cells faster
+    # than DAMPED_SPEED, which the water never reaches (7-8 m/s), let the same state run on.
+    _dictionary(
+        folder,
+        "system",
+        "fvOptions",
+        f"""
+velocityDamping
+{{
+    type velocityDampingConstraint;
+    active true;
+    selectionMode all;
+    UMax {DAMPED_SPEED:g};
+}}
+""",
+    )
+    # uncorrected: a face's pressure gradient from its two cells alone. With the explicit
+    # non-orthogonal correction the gradients of p_rgh and rho, which jump at the interface,
+    # leak into the cut cells next to it on the bed and the face and drive air at 10-30 m/s
+    # (and the water at the contact line at 1-2 m/s) in still water.
+    # limitedLinearV for momentum and MULES without its semi-implicit correction: with
+    # linearUpwind and MULESCorr the first run-up on the 1:3 face blew up at t = 9 s at
+    # dx 0.1 m in one start of two (a marginal instability).
     _dictionary(
         folder,
         "system",

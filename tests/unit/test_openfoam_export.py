@@ -156,6 +156,7 @@ def test_export_writes_a_case_folder(tmp_path):
     waves = (tmp_path / "constant" / "waveProperties").read_text()
     assert "waveHeight 1.09;" in waves and "wavePeriod 4.73;" in waves
     assert "activeAbsorption yes;" in waves
+    assert "UMax 20;" in (tmp_path / "system" / "fvOptions").read_text()
     record = json.loads((tmp_path / "sphflume_case.json").read_text())
     assert record["mesh"]["cells"] == exported.cells
     assert record["crest_x"] == pytest.approx(28.35)
