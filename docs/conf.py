@@ -34,6 +34,7 @@ extensions = [
     "sphinx.ext.mathjax",
     "case_reference",
     "cli_reference",
+    "module_table",
 ]
 
 source_suffix = {".md": "markdown"}
@@ -52,6 +53,7 @@ exclude_patterns = [
     "**/*_runs",
     "benchmarks",
     "reference/_generated",
+    "developer/_generated",
     # generated, included by validation/saville.md
     "validation/saville_crosscode.md",
     "validation/saville_resolution.md",
