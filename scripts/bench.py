@@ -96,11 +96,11 @@ def measure(scene: Scene, steps: int, repeats: int) -> dict:
     import numba
     import numpy as np
 
-    from sphflume.build import build_setup
+    from sphflume.build.setup import build_setup
     from sphflume.case.io import read_case
-    from sphflume.simulation import make_model, warm_up
+    from sphflume.simulation.loop import make_model, warm_up
     from sphflume.sph.kernels import support_radius
-    from sphflume.threads import ThreadGovernor
+    from sphflume.runtime.threads import ThreadGovernor
 
     setup = build_setup(read_case(ROOT / scene.case, overrides=scene.overrides))
     governor = ThreadGovernor(numba.get_num_threads())  # as sphflume run has it
@@ -179,7 +179,7 @@ def run_worker(key: str, threads: int, steps: int, repeats: int) -> dict:
 
 def machine(outputs: tuple[str, ...] = ()) -> dict:
     """CPU, commit and library versions (sphflume.machine.describe) of this checkout."""
-    from sphflume.machine import describe
+    from sphflume.runtime.machine import describe
 
     return describe(outputs, ROOT)
 

@@ -29,7 +29,7 @@ import tomli_w
 import sphflume
 from sphflume.output.series import CsvSeries
 from sphflume.output.vtu import read_pvd
-from sphflume.stability import fluid_energy
+from sphflume.simulation.stability import fluid_energy
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE = ROOT / "cases" / "hydrostatic_tank.toml"

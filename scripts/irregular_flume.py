@@ -157,7 +157,7 @@ def band_reflection(folder: Path, entry: dict) -> list[tuple[float, float]]:
     import numpy as np
 
     from sphflume.case.io import validate_saved_case
-    from sphflume.diagnostics.spectral_split import split_spectra
+    from sphflume.analysis.spectral_split import split_spectra
     from sphflume.output.series import CsvSeries
 
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))

@@ -117,7 +117,7 @@ def target_setup():
 @functools.cache
 def _speeds() -> tuple[np.ndarray, np.ndarray]:
     """Each component's wavenumber and group velocity at the flume's depth."""
-    from sphflume.wavemaker import group_velocity, wavenumber
+    from sphflume.wavemaker.theory import group_velocity, wavenumber
 
     sim = target_setup()
     periods, depth = 1.0 / sim.motion.components.frequency, sim.case.flume.water_depth
@@ -128,7 +128,7 @@ def _speeds() -> tuple[np.ndarray, np.ndarray]:
 def lossless_sea(sim, t: np.ndarray, distance: float) -> np.ndarray:
     """The paddle's target sea after ``distance`` metres of travel without loss: each
     component delayed by its phase and its front (the paddle's ramp) by its group velocity."""
-    from sphflume.wavemaker import ramp
+    from sphflume.wavemaker.theory import ramp
 
     sea = sim.motion.components
     k, speed = _speeds()
@@ -169,9 +169,9 @@ def analyse(
     gauge, and its reflected energy over that of the lossless target reflected by the wall,
     over ``window`` (default: from the default start of the 1 L array to the record's end),
     from Welch segments ``segment_seconds`` long."""
-    from sphflume.diagnostics.spectral import welch_spectrum
-    from sphflume.diagnostics.spectral_split import split_spectra
-    from sphflume.diagnostics.wave_analysis import default_start
+    from sphflume.analysis.spectral import welch_spectrum
+    from sphflume.analysis.spectral_split import split_spectra
+    from sphflume.analysis.wave_analysis import default_start
 
     sim = target_setup()
     depth = sim.case.flume.water_depth
@@ -239,7 +239,7 @@ CHECK_AMPLITUDE, CHECK_REFLECTION = 0.8, 0.6
 
 def _target_shares() -> list[float]:
     """Each band's share of the target JONSWAP spectrum's energy over 0.5-3 fp."""
-    from sphflume.sea_state import jonswap
+    from sphflume.wavemaker.sea_state import jonswap
 
     sea = target_setup().case.wavemaker
     fp = 1.0 / sea.peak_period

@@ -41,8 +41,8 @@ from validation_runs import (  # noqa: E402
     run_named_then_write,
 )
 
-from sphflume.diagnostics.harmonics import harmonic_amplitudes  # noqa: E402
-from sphflume.wavemaker import (  # noqa: E402
+from sphflume.analysis.harmonics import harmonic_amplitudes  # noqa: E402
+from sphflume.wavemaker.theory import (  # noqa: E402
     group_velocity,
     piston_height_to_stroke,
     wavenumber,

@@ -60,10 +60,10 @@ def profile(
     import numba
     import numpy as np
 
-    from sphflume import simulation as sim_module
-    from sphflume.build import build_setup
+    from sphflume.simulation import loop as sim_module
+    from sphflume.build.setup import build_setup
     from sphflume.case.io import read_case
-    from sphflume.checkpoint import CHECKPOINT, read_checkpoint
+    from sphflume.simulation.checkpoint import CHECKPOINT, read_checkpoint
     from sphflume.sph import rates as rates_module
     from sphflume.sph.kernels import support_radius
 

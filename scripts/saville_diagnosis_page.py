@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from bench import machine  # noqa: E402
 from saville_diagnosis import OUT, VARIANTS  # noqa: E402
 
-from sphflume.diagnostics.flume_analysis import (  # noqa: E402
+from sphflume.analysis.flume_analysis import (  # noqa: E402
     breaking_events,
     hunt_runup,
     overturning_x,
@@ -40,7 +40,7 @@ from sphflume.diagnostics.flume_analysis import (  # noqa: E402
     wave_heights,
     weggel_breaker_depth,
 )
-from sphflume.diagnostics.overtopping import wave_starts  # noqa: E402
+from sphflume.probes.overtopping import wave_starts  # noqa: E402
 from sphflume.output.series import CsvSeries  # noqa: E402
 
 RECORDS = ROOT / "cases" / "saville" / "diagnosis"
@@ -239,7 +239,7 @@ def snapshots_png(folder: Path) -> Path | None:
     import shutil
     import tempfile
 
-    from sphflume.report import write_report
+    from sphflume.analysis.report import write_report
 
     with tempfile.TemporaryDirectory() as plots:
         written, _ = write_report(

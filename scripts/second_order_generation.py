@@ -32,8 +32,8 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from validation_runs import page_header, run_recorded, run_then_write  # noqa: E402
 
 import sphflume  # noqa: E402
-from sphflume.diagnostics.harmonics import SecondHarmonic, second_harmonic_along  # noqa: E402
-from sphflume.wavemaker import (  # noqa: E402
+from sphflume.analysis.harmonics import SecondHarmonic, second_harmonic_along  # noqa: E402
+from sphflume.wavemaker.theory import (  # noqa: E402
     bound_second_harmonic,
     piston_height_to_stroke,
     second_order_displacement,
@@ -109,7 +109,7 @@ def figure(splits: dict[int, SecondHarmonic], numbers: dict) -> None:
     fine = np.linspace(min(x), max(x), 200)
     fig, ax = plt.subplots(figsize=(7, 3.6))
     for order, colour in zip(ORDERS, ("tab:red", "tab:blue"), strict=True):
-        from sphflume.diagnostics.harmonics import harmonic_amplitudes
+        from sphflume.analysis.harmonics import harmonic_amplitudes
 
         data = np.genfromtxt(OUT / f"order{order}" / "gauges.csv", names=True, delimiter=",")
         measured = [abs(harmonic_amplitudes(data["t"], data[n], omega, WINDOW)[1]) for n in names]

@@ -25,7 +25,7 @@ import time
 import numba
 import numpy as np
 
-from sphflume.build import build_setup
+from sphflume.build.setup import build_setup
 from sphflume.case.io import validate_case
 from sphflume.studies.standing_wave import (
     FLUID,
@@ -34,7 +34,7 @@ from sphflume.studies.standing_wave import (
     run_standing_wave,
     tank_case,
 )
-from sphflume.wavemaker import wavenumber
+from sphflume.wavemaker.theory import wavenumber
 
 DEPTH, PERIOD = 0.4, 1.2
 

@@ -172,7 +172,7 @@ def resumes(out: Path) -> bool:
     """Whether the run in ``out`` was interrupted (a stopped session, a signal) and goes on
     from its last checkpoint; its record keeps the commit it started at and gains the one it
     was resumed at (``sphflume run --resume`` refuses a checkpoint of another case)."""
-    from sphflume.checkpoint import CHECKPOINT
+    from sphflume.simulation.checkpoint import CHECKPOINT
 
     return (out / CHECKPOINT).exists() and not completed(out)
 

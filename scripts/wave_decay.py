@@ -23,9 +23,9 @@ import numpy as np
 
 import sphflume
 from sphflume.case.io import validate_case
-from sphflume.diagnostics.harmonics import harmonic_amplitudes
-from sphflume.diagnostics.waves import zero_crossing_statistics
-from sphflume.wavemaker import wavenumber
+from sphflume.analysis.harmonics import harmonic_amplitudes
+from sphflume.analysis.waves import zero_crossing_statistics
+from sphflume.wavemaker.theory import wavenumber
 
 DEPTH, PERIOD, HEIGHT = 0.4, 1.2, 0.08
 WAVELENGTHS = 6

@@ -40,13 +40,13 @@ from validation_runs import (  # noqa: E402
 )
 
 import sphflume  # noqa: E402
-from sphflume.diagnostics.reflection import (  # noqa: E402
+from sphflume.analysis.reflection import (  # noqa: E402
     ArrayGeometry,
     RegularSplit,
     harmonics_for,
     split_regular,
 )
-from sphflume.wavemaker import wavenumber  # noqa: E402
+from sphflume.wavemaker.theory import wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
 OUT = ROOT / "runs" / "absorption"

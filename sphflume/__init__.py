@@ -2,8 +2,8 @@
 
 __version__ = "0.1.0"
 
-from sphflume.compile_cache import configure_compile_cache  # noqa: E402
-from sphflume.threads import configure_threading  # noqa: E402
+from sphflume.runtime.compile_cache import configure_compile_cache  # noqa: E402
+from sphflume.runtime.threads import configure_threading  # noqa: E402
 
 configure_threading()  # before any of numba's threads start
 configure_compile_cache()  # before any jitted function is defined

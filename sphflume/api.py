@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sphflume.build import Setup, build_setup
+from sphflume.build.setup import Setup, build_setup
 from sphflume.case.io import read_case
 from sphflume.case.schema import Case
 from sphflume.sph.rates import Particles
@@ -59,7 +59,7 @@ def run(
     """
     from rich.console import Console
 
-    from sphflume.simulation import run_setup
+    from sphflume.simulation.loop import run_setup
 
     built = setup(case, overrides)
     console = Console(stderr=True) if progress else None

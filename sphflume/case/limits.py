@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from sphflume.wavemaker import bound_second_harmonic, second_order_displacement
+from sphflume.wavemaker.theory import bound_second_harmonic, second_order_displacement
 
 MICHE_COEFFICIENT = 0.142
 STOKES_URSELL_LIMIT = 26.0

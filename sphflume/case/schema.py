@@ -559,7 +559,7 @@ class Reference(Section):
     @field_validator("quantity")
     @classmethod
     def _known_quantity(cls, value: str) -> str:
-        from sphflume.studies.quantities import QuantityError, parse_quantity
+        from sphflume.case.quantities import QuantityError, parse_quantity
 
         try:
             parse_quantity(value)
@@ -569,7 +569,7 @@ class Reference(Section):
 
     @property
     def is_q_star(self) -> bool:
-        from sphflume.studies.quantities import parse_quantity
+        from sphflume.case.quantities import parse_quantity
 
         return parse_quantity(self.quantity).kind == "q_star"
 

@@ -36,7 +36,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
-from sphflume.threads import CHUNK_PARTICLES, scheduled
+from sphflume.runtime.threads import CHUNK_PARTICLES, scheduled
 
 __all__ = [
     "CellGrid",

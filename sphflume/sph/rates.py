@@ -40,7 +40,7 @@ from sphflume.physics.walls import (
 )
 from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
 from sphflume.sph.terms import FAST_MATH, fast_role
-from sphflume.threads import CHUNK_BLOCKS, scheduled
+from sphflume.runtime.threads import CHUNK_BLOCKS, scheduled
 
 
 class Physics(NamedTuple):

@@ -23,8 +23,8 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import Setup
-from sphflume.simulation import Model, make_model
+from sphflume.build.setup import Setup
+from sphflume.simulation.loop import Model, make_model
 from sphflume.sph.rates import Particles
 
 FLUID = 0

@@ -20,9 +20,9 @@ from pathlib import Path
 from typing import Any
 
 from sphflume.batch import read_summary
-from sphflume.machine import describe
+from sphflume.runtime.machine import describe
 from sphflume.output.atomic import atomic_write_text
-from sphflume.studies.quantities import Quantity, parse_quantity, value_of
+from sphflume.case.quantities import Quantity, parse_quantity, value_of
 from sphflume.studies.resolution import (
     ORDER_RANGE,
     CostModel,

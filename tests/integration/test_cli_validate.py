@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 from sphflume.case.io import read_case, validate_case
 from sphflume.cli import app
-from sphflume.templates import TEMPLATES
+from sphflume.case.templates import TEMPLATES
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 SAVILLE1 = CASES / "saville" / "config1.toml"

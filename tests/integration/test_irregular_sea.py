@@ -14,7 +14,7 @@ from typer.testing import CliRunner
 
 import sphflume
 from sphflume.cli import app
-from sphflume.report import write_report
+from sphflume.analysis.report import write_report
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXIT_INVALID = 2
@@ -130,7 +130,7 @@ def _series_case(tmp_path: Path, file: str) -> Path:
 
 
 def test_a_replayed_signal_is_read_from_the_case_files_folder(tmp_path: Path) -> None:
-    from sphflume.sea_state import sea_components
+    from sphflume.wavemaker.sea_state import sea_components
 
     sea = sea_components(0.06, 1.2, 3.3, (0.5, 3.0), 300, 4)
     t = np.arange(0.0, sea.repeat_time, 0.02)

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 import sphflume
 from sphflume.cli import app
-from sphflume.report import ReportError, write_report
+from sphflume.analysis.report import ReportError, write_report
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 TINY = [
@@ -76,7 +76,7 @@ def test_an_empty_folder_is_a_clear_error(tmp_path) -> None:
 
 
 def test_snapshots_at_chosen_instants(tiny_run, tmp_path, monkeypatch) -> None:
-    from sphflume import report as report_module
+    from sphflume.analysis import report as report_module
 
     picked = []
     original = report_module._read_snapshot

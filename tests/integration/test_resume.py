@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 import sphflume
-from sphflume.checkpoint import read_checkpoint
+from sphflume.simulation.checkpoint import read_checkpoint
 from sphflume.output.series import CsvSeries
 from sphflume.output.vtu import read_pvd
 

@@ -24,7 +24,7 @@ from sphflume.case.io import (
     write_case,
 )
 from sphflume.case.schema import Case, DeltaSPH, DynamicWalls, LaminarSPSViscosity
-from sphflume.templates import TEMPLATES
+from sphflume.case.templates import TEMPLATES
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 SHIPPED = sorted(CASES.rglob("*.toml"))

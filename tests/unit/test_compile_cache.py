@@ -6,7 +6,7 @@ import os
 import subprocess
 import sys
 
-from sphflume import compile_cache
+from sphflume.runtime import compile_cache
 
 
 def test_numba_caches_where_the_environment_says() -> None:

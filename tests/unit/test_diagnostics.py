@@ -8,14 +8,14 @@ import math
 import numpy as np
 import pytest
 
-from sphflume.diagnostics.overtopping import (
+from sphflume.probes.overtopping import (
     OvertoppingLine,
     eurotop_2018,
     event_starts,
     mean_overtopping,
     wave_starts,
 )
-from sphflume.diagnostics.probes import PressureProbes, WaveGauges, highest_crossing
+from sphflume.probes.gauges import PressureProbes, WaveGauges, highest_crossing
 from sphflume.geometry.lattice import RETIRED
 from sphflume.sph.kernels import make_kernel
 
@@ -204,7 +204,7 @@ def test_eurotop_2018_for_the_saville_waves(freeboard, expected) -> None:
 
 
 def test_zero_crossing_statistics_of_a_sine() -> None:
-    from sphflume.diagnostics.waves import zero_crossing_statistics
+    from sphflume.analysis.waves import zero_crossing_statistics
 
     t = np.linspace(0.0, 30.0, 30001)
     eta = 0.04 * np.sin(2 * np.pi * t / 1.2) + 0.003
@@ -215,7 +215,7 @@ def test_zero_crossing_statistics_of_a_sine() -> None:
 
 
 def test_per_wave_volumes_of_no_waves_is_empty() -> None:
-    from sphflume.diagnostics.overtopping import per_wave_volumes
+    from sphflume.probes.overtopping import per_wave_volumes
 
     t = np.linspace(0.0, 1.0, 11)
     assert per_wave_volumes(t, 0.0 * t, []) == []
@@ -225,7 +225,7 @@ def test_per_wave_volumes_of_no_waves_is_empty() -> None:
 def test_fluid_fraction_column_is_the_sum_over_every_particle_to_the_bit(kernel_name) -> None:
     """The column sums only the heights within each particle's support: the same numbers as
     the plain double sum, in the same order, as the absorbing paddle and gauges read them."""
-    from sphflume.diagnostics.probes import fluid_fraction_column
+    from sphflume.probes.gauges import fluid_fraction_column
     from sphflume.sph.kernels import kernel_value
 
     rng = np.random.default_rng(7)

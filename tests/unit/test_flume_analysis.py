@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from sphflume.diagnostics.flume_analysis import (
+from sphflume.analysis.flume_analysis import (
     breaking_events,
     hunt_runup,
     overturning_x,

@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from sphflume.diagnostics.harmonics import (
+from sphflume.analysis.harmonics import (
     free_wavenumber,
     harmonic_amplitudes,
     split_second_harmonic,
 )
-from sphflume.wavemaker import wavenumber
+from sphflume.wavemaker.theory import wavenumber
 
 DEPTH, PERIOD, G = 0.4, 1.951, 9.81
 OMEGA = 2 * math.pi / PERIOD

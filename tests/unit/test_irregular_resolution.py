@@ -27,7 +27,7 @@ def test_lossless_sea_is_the_paddle_sea_delayed_behind_its_fronts(script):
     # the fastest component's front (shallow-water speed at most) has not arrived
     assert script.lossless_sea(sim, np.array([0.5]), distance)[0] == 0.0
     # long after the slowest front has passed, every component is there, delayed by k x
-    from sphflume.wavemaker import wavenumber
+    from sphflume.wavemaker.theory import wavenumber
 
     t = np.array([60.0, 61.3])
     k = np.array([wavenumber(1.0 / f, sim.case.flume.water_depth) for f in sea.frequency])

@@ -18,7 +18,7 @@ from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 
-from sphflume.build import build_setup
+from sphflume.build.setup import build_setup
 from sphflume.case.io import read_case, validate_case
 from sphflume.case.schema import BeachStructureShape, Flume, PolylineShape
 from sphflume.geometry.lattice import (
@@ -31,7 +31,7 @@ from sphflume.geometry.lattice import (
     wall_lines,
 )
 from sphflume.geometry.profile import make_profile
-from sphflume.templates import TEMPLATES
+from sphflume.case.templates import TEMPLATES
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 SAVILLE = [CASES / "saville" / f"config{n}.toml" for n in (1, 2, 3, 4)]

@@ -35,7 +35,7 @@ def test_the_last_frame_of_the_bar_shows_where_the_run_ended(tmp_path, cases_dir
     """Updates come every half second; the final frame must not show a stale time (it showed
     `100.0% t=0.047 s` on a 0.05 s run)."""
     from sphflume.api import setup
-    from sphflume.simulation import run_setup
+    from sphflume.simulation.loop import run_setup
 
     stream = io.StringIO()
     console = Console(file=stream, force_terminal=True, width=200)

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from sphflume.diagnostics.reflection import ArrayGeometry, split_regular
-from sphflume.wavemaker import wavenumber
+from sphflume.analysis.reflection import ArrayGeometry, split_regular
+from sphflume.wavemaker.theory import wavenumber
 
 T, D = 4.73, 2.5
 
@@ -115,7 +115,7 @@ def test_bound_harmonics_travel_with_their_wave_and_the_height_is_crest_to_troug
 
 
 def test_higher_harmonics_are_fitted_only_beyond_second_order_stokes() -> None:
-    from sphflume.diagnostics.reflection import HARMONICS, harmonics_for
+    from sphflume.analysis.reflection import HARMONICS, harmonics_for
 
     assert harmonics_for(0.04, 1.2, 0.4) == 1  # the absorption flume: Ursell number 2.4
     assert harmonics_for(1.0, 4.73, 2.51) == HARMONICS  # Saville at x = 7 m: 30

@@ -236,7 +236,7 @@ def run_folder(study, out: Path, config: int, summary: dict) -> Path:
 
 
 def completed(q_star: float) -> dict:
-    from sphflume.diagnostics.overtopping import WINDOW_CONVENTION
+    from sphflume.probes.overtopping import WINDOW_CONVENTION
 
     window = {"convention": WINDOW_CONVENTION}
     return {"status": "completed", "overtopping": {"q_star": q_star, "window": window}}

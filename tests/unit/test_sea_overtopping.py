@@ -10,14 +10,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphflume.build import build_setup
+from sphflume.build.setup import build_setup
 from sphflume.case.io import read_case
-from sphflume.diagnostics.overtopping import eurotop_2018
-from sphflume.diagnostics.recorder import line_summary
-from sphflume.diagnostics.spectral import spectral_statistics, welch_spectrum
+from sphflume.probes.overtopping import eurotop_2018
+from sphflume.probes.recorder import line_summary
+from sphflume.analysis.spectral import spectral_statistics, welch_spectrum
 from sphflume.output.series import CsvSeries
-from sphflume.sea_state import sea_components
-from sphflume.wavemaker import wavenumber
+from sphflume.wavemaker.sea_state import sea_components
+from sphflume.wavemaker.theory import wavenumber
 
 CASE = Path(__file__).resolve().parents[2] / "cases" / "lnec_seawall_irregular.toml"
 HM0, TP = 0.2, 3.79
@@ -95,8 +95,8 @@ def test_without_a_toe_analysis_the_target_sea_is_taken_and_said(tmp_path) -> No
 
 
 def test_a_window_of_waves_runs_from_up_crossing_to_up_crossing(tmp_path) -> None:
-    from sphflume.diagnostics.wave_analysis import wave_analysis_block
-    from sphflume.diagnostics.waves import up_crossings
+    from sphflume.analysis.wave_analysis import wave_analysis_block
+    from sphflume.analysis.waves import up_crossings
 
     analysis = 'wave_analysis=[{name="toe", gauges=["toe"], start=20.0, waves=[3, 50]}]'
     setup = build_setup(read_case(CASE, ["run.duration=420.0", analysis]))
@@ -116,7 +116,7 @@ def test_a_window_of_waves_runs_from_up_crossing_to_up_crossing(tmp_path) -> Non
 
 def test_a_run_stopped_before_the_window_gets_an_error_not_a_traceback(tmp_path) -> None:
     """A run that went unstable at t = 4 s, before the window's start: its summary says so."""
-    from sphflume.diagnostics.wave_analysis import wave_analysis_block
+    from sphflume.analysis.wave_analysis import wave_analysis_block
 
     setup = build_setup(read_case(CASE, ["run.duration=420.0"]))
     early = CsvSeries(tmp_path / "early.csv", ["t", "toe", "toe_b", "toe_c"], "synthetic")

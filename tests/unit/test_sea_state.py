@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from sphflume.diagnostics.spectral import spectral_statistics, welch_spectrum
-from sphflume.sea_state import (
+from sphflume.analysis.spectral import spectral_statistics, welch_spectrum
+from sphflume.wavemaker.sea_state import (
     SpectrumPistonMotion,
     jonswap,
     random_phases,
@@ -17,7 +17,7 @@ from sphflume.sea_state import (
     sea_components,
     series_components,
 )
-from sphflume.wavemaker import piston_height_to_stroke, wavenumber
+from sphflume.wavemaker.theory import piston_height_to_stroke, wavenumber
 
 HM0, TP, GAMMA, DEPTH = 0.12, 2.0, 3.3, 0.5
 
@@ -125,7 +125,7 @@ def test_the_sea_ahead_of_the_paddle_has_each_component_k_x_behind() -> None:
 
 
 def _sea_absorber(reading):
-    from sphflume.wavemaker import AbsorbingPiston
+    from sphflume.wavemaker.theory import AbsorbingPiston
 
     c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 6)
     paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=TP, period=TP)

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sphflume.build import build_setup
+from sphflume.build.setup import build_setup
 from sphflume.case.io import validate_case
 from sphflume.studies.standing_wave import mode_frequency, tank_case, tank_mode
 from tests.script_modules import script_module

@@ -8,10 +8,10 @@ import math
 import numpy as np
 import pytest
 
-from sphflume.diagnostics.spectral import spectral_statistics, welch_spectrum
-from sphflume.diagnostics.spectral_split import spacing_warnings, split_spectra
-from sphflume.sea_state import sea_components
-from sphflume.wavemaker import wavenumber
+from sphflume.analysis.spectral import spectral_statistics, welch_spectrum
+from sphflume.analysis.spectral_split import spacing_warnings, split_spectra
+from sphflume.wavemaker.sea_state import sea_components
+from sphflume.wavemaker.theory import wavenumber
 
 DEPTH, TP = 0.5, 2.0
 
@@ -125,7 +125,7 @@ def test_singular_spacings_are_warned_and_good_ones_are_not() -> None:
 def test_sea_statistics_of_a_known_set_of_waves() -> None:
     """Three sines of heights 0.3, 0.6, 0.9 m (periods 1, 2, 3 s) in sequence: H1/3 is the
     highest, Hmax too, Tm the mean period."""
-    from sphflume.diagnostics.waves import sea_statistics
+    from sphflume.analysis.waves import sea_statistics
 
     pieces, start = [], 0.0
     for height, period in ((0.3, 1.0), (0.6, 2.0), (0.9, 3.0)):
@@ -146,7 +146,7 @@ def test_sea_statistics_of_a_known_set_of_waves() -> None:
 def test_sea_statistics_of_a_jonswap_sea_follow_rayleigh() -> None:
     """A narrow-band sea's H1/3 is about Hm0 (Rayleigh: 4.0 sqrt(m0); a JONSWAP sea's reads
     a few per cent lower, Goda 2010), Hmax about 1.6-2 Hm0 over a few hundred waves."""
-    from sphflume.diagnostics.waves import sea_statistics
+    from sphflume.analysis.waves import sea_statistics
 
     c = sea_components(0.1, TP, 3.3, (0.5, 3.0), 1000, 2)
     t = np.arange(0.0, c.repeat_time, 0.02)

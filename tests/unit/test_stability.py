@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import sphflume
-from sphflume.build import domain_box
-from sphflume.checkpoint import (
+from sphflume.build.setup import domain_box
+from sphflume.simulation.checkpoint import (
     Checkpoint,
     ResumeError,
     incompatible_keys,
@@ -18,8 +18,8 @@ from sphflume.checkpoint import (
     write_checkpoint,
 )
 from sphflume.geometry.lattice import RETIRED
-from sphflume.simulation import FLUID, make_model
-from sphflume.stability import Unstable, make_monitor
+from sphflume.simulation.loop import FLUID, make_model
+from sphflume.simulation.stability import Unstable, make_monitor
 
 
 @pytest.fixture
@@ -307,7 +307,7 @@ def test_a_draining_basin_removes_and_counts_the_water_in_it(cases_dir) -> None:
     """Fluid moved into the basin (beyond the crest, 2h below it) is removed at the next
     re-sort, its volume counted; the overtopping line keeps it counted; a checkpoint keeps the
     count; without the option nothing is removed."""
-    from sphflume.diagnostics.overtopping import OvertoppingLine
+    from sphflume.probes.overtopping import OvertoppingLine
 
     overrides = ["numerics.particle_spacing=0.1", "flume.shape.basin_drains=true"]
     setup = sphflume.setup(cases_dir / "saville" / "config1.toml", overrides)
@@ -346,7 +346,7 @@ def test_a_returning_basin_puts_the_drained_water_back_on_the_surface(cases_dir)
     overtopping line is told it is seaward again, so the overtopped volume is unchanged; a
     checkpoint keeps the counts. Refused without basin_drains."""
     from sphflume.case.io import CaseError
-    from sphflume.diagnostics.overtopping import OvertoppingLine
+    from sphflume.probes.overtopping import OvertoppingLine
 
     config = cases_dir / "saville" / "config1.toml"
     overrides = [

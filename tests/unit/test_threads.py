@@ -8,7 +8,7 @@ import os
 import numba
 
 import sphflume  # noqa: F401  (configures threading on import)
-from sphflume import threads
+from sphflume.runtime import threads
 
 
 def test_threading_is_chosen_at_import_not_left_to_the_environment() -> None:

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from sphflume import throughput
+from sphflume.runtime import throughput
 from sphflume.case.io import read_case
 from sphflume.cli import app
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sphflume.wavemaker import (
+from sphflume.wavemaker.theory import (
     FlexiblePistonMotion,
     NoMotion,
     PistonMotion,
@@ -74,7 +74,7 @@ def test_shallow_water_limit() -> None:
 
 
 def test_group_velocity_has_its_deep_and_shallow_limits() -> None:
-    from sphflume.wavemaker import group_velocity
+    from sphflume.wavemaker.theory import group_velocity
 
     period = 1.0  # deep: half the phase speed g T / (2 pi)
     assert group_velocity(period, 50.0) == pytest.approx(G * period / (4 * math.pi), rel=1e-9)
@@ -352,7 +352,7 @@ def test_make_motion_errors(kind: str, kwargs: dict, message: str) -> None:
 # a finite train, and the absorbing piston
 # --------------------------------------------------------------------------------------------
 def test_a_train_stops_smoothly_at_its_end() -> None:
-    from sphflume.wavemaker import PistonMotion
+    from sphflume.wavemaker.theory import PistonMotion
 
     endless = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2)
     train = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2, stop_time=6.0)
@@ -368,7 +368,7 @@ def test_a_train_stops_smoothly_at_its_end() -> None:
 
 
 def _absorber(measure, gain=2.0, celerity=1.5, offset=0.15, drift_time=1e9):
-    from sphflume.wavemaker import AbsorbingPiston, PistonMotion
+    from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion
 
     target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
     return AbsorbingPiston(target, gain, celerity, offset, 0.0, measure, drift_time)
@@ -455,7 +455,7 @@ def test_the_drift_correction_pulls_the_offset_back_and_the_state_round_trips() 
 # second-order generation
 # --------------------------------------------------------------------------------------------
 def test_bound_harmonic_has_stokes_deep_and_shallow_limits() -> None:
-    from sphflume.wavemaker import bound_second_harmonic
+    from sphflume.wavemaker.theory import bound_second_harmonic
 
     H, k = 0.1, 2.0
     # deep water: (1/2) k a^2, a = H/2 (Stokes 1847)
@@ -466,7 +466,7 @@ def test_bound_harmonic_has_stokes_deep_and_shallow_limits() -> None:
 
 
 def test_madsen_displacement_matches_its_formula_and_shallow_limit() -> None:
-    from sphflume.wavemaker import second_order_displacement
+    from sphflume.wavemaker.theory import second_order_displacement
 
     H, d, kd = 0.08, 0.4, 0.7
     k = kd / d
@@ -494,7 +494,7 @@ def _second_order(stop_time: float = math.inf):
 
 
 def test_second_order_piston_adds_the_harmonic_squared_envelope_and_exact_velocity() -> None:
-    from sphflume.wavemaker import SecondOrderPistonMotion, second_order_displacement
+    from sphflume.wavemaker.theory import SecondOrderPistonMotion, second_order_displacement
 
     motion = _second_order()
     assert isinstance(motion, SecondOrderPistonMotion)
@@ -535,7 +535,7 @@ def test_first_order_is_the_same_motion_as_before_and_flexible_has_no_second_ord
 
 
 def test_a_second_order_absorber_takes_the_bound_harmonic_as_part_of_its_target() -> None:
-    from sphflume.wavemaker import AbsorbingPiston
+    from sphflume.wavemaker.theory import AbsorbingPiston
 
     motion = _second_order()
     gain = 2 * math.pi / 1.951 / (0.08 / motion.stroke)
@@ -563,7 +563,7 @@ def test_a_second_order_absorber_takes_the_bound_harmonic_as_part_of_its_target(
 def test_the_absorbers_offset_is_held_at_the_end_of_its_stroke() -> None:
     """A laboratory paddle's stroke is limited: a long excess moves the offset to the limit
     and holds it there (the bed behind the paddle reaches no further)."""
-    from sphflume.wavemaker import AbsorbingPiston, PistonMotion
+    from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion
 
     target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
     absorber = AbsorbingPiston(target, 2.0, 1.5, 0.15, 0.0, lambda p, x0: 0.5, 1e9, 0.05)
@@ -579,7 +579,7 @@ def test_the_lag_filter_delays_the_excess_by_k_s_at_the_wave_frequency_keeping_i
     """The gauge stands s in front of the face: an incoming wave reaches it k s earlier. The
     absorber's low pass with tan(k s)/omega as time constant delays a sinusoidal excess by
     that phase and, with its gain restored, keeps its amplitude."""
-    from sphflume.simulation import gauge_lag_time
+    from sphflume.simulation.loop import gauge_lag_time
 
     period, wavelength, s = 1.2, 1.94, 0.1
     omega = 2 * math.pi / period
@@ -600,8 +600,8 @@ def test_with_its_lead_taken_back_the_correction_is_in_phase_with_the_ideal_one(
     """An incoming excess A sin(omega t) at the face (no gauge distance): the ideal paddle
     offset is -G times its integral. The slow part's tracker and the drift term put the
     correction ahead by slow_filters_lead; the lag filter, given that lead, takes it back."""
-    from sphflume.simulation import ABSORPTION_DRIFT_PERIODS, gauge_lag_time
-    from sphflume.wavemaker import AbsorbingPiston, PistonMotion, slow_filters_lead
+    from sphflume.simulation.loop import ABSORPTION_DRIFT_PERIODS, gauge_lag_time
+    from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion, slow_filters_lead
 
     period, gain, amplitude = 1.2, 2.0, 0.01
     omega = 2 * math.pi / period

@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import sphflume
-from sphflume.diagnostics.waves import zero_crossing_statistics
-from sphflume.wavemaker import wavenumber
+from sphflume.analysis.waves import zero_crossing_statistics
+from sphflume.wavemaker.theory import wavenumber
 
 # 11 minutes on one thread: outside the default run (tests/validation/test_standing_wave.py
 # checks the same wave damping in seconds)

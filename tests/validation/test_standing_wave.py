@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import pytest
 
-from sphflume.build import build_setup
+from sphflume.build.setup import build_setup
 from sphflume.case.io import validate_case
 from sphflume.studies.standing_wave import peaks, run_standing_wave, tank_case
 

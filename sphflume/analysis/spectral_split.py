@@ -31,13 +31,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sphflume.diagnostics.spectral import (
+from sphflume.analysis.spectral import (
     SpectralStatistics,
     Spectrum,
     spectral_statistics,
     welch_segments,
 )
-from sphflume.wavemaker import G, wavenumber
+from sphflume.wavemaker.theory import G, wavenumber
 
 __all__ = ["SpectralSplit", "spacing_warnings", "split_spectra"]
 

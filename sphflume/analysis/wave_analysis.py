@@ -13,13 +13,13 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import Setup, wave_numbers
+from sphflume.build.setup import Setup, wave_numbers
 from sphflume.case.schema import IRREGULAR_WAVEMAKERS, WaveAnalysis
-from sphflume.diagnostics.spectral import DEFAULT_SEGMENTS, spectral_statistics, welch_spectrum
-from sphflume.diagnostics.spectral_split import spacing_warnings, split_spectra
-from sphflume.diagnostics.waves import sea_statistics, up_crossings
+from sphflume.analysis.spectral import DEFAULT_SEGMENTS, spectral_statistics, welch_spectrum
+from sphflume.analysis.spectral_split import spacing_warnings, split_spectra
+from sphflume.analysis.waves import sea_statistics, up_crossings
 from sphflume.output.series import CsvSeries
-from sphflume.wavemaker import group_velocity
+from sphflume.wavemaker.theory import group_velocity
 
 # the band of the statistics, in multiples of the target's peak frequency, where the case
 # does not set one (a sea's frequency_range): below it the flume's seiches and set-down, above

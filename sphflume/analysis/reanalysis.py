@@ -14,10 +14,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sphflume import __version__
-from sphflume.build import Setup, build_setup
+from sphflume.build.setup import Setup, build_setup
 from sphflume.case.io import CaseError, validate_saved_case
-from sphflume.diagnostics.recorder import line_summary
-from sphflume.diagnostics.wave_analysis import wave_analysis_block
+from sphflume.probes.recorder import line_summary
+from sphflume.analysis.wave_analysis import wave_analysis_block
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
 

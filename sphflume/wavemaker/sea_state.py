@@ -26,7 +26,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sphflume.wavemaker import (
+from sphflume.wavemaker.theory import (
     G,
     _like_z,
     _scalar_ramp,

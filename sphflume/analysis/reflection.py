@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sphflume.case.limits import STOKES_URSELL_LIMIT
-from sphflume.wavemaker import G, group_velocity, wavenumber
+from sphflume.wavemaker.theory import G, group_velocity, wavenumber
 
 PHASE_SAMPLES = 200  # points of the trapezoidal integral of k between x_ref and each gauge
 MIN_SAMPLES = 8  # a window's samples per gauge and harmonic, at least (four unknowns each)

@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from sphflume.diagnostics.overtopping import gauge_wave_heights
+from sphflume.probes.overtopping import gauge_wave_heights
 
 FLUID = 0
 

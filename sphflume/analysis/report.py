@@ -110,9 +110,9 @@ def write_report(
 def _plot_spectrum(gauges: CsvSeries, entry: dict[str, Any], path: Path, title: str) -> Path:
     """The first gauge's spectrum over the analysis window, the incident and reflected spectra
     of an array, and the target sea's JONSWAP spectrum, as summary.json's block made them."""
-    from sphflume.diagnostics.spectral import welch_spectrum
-    from sphflume.diagnostics.spectral_split import split_spectra
-    from sphflume.sea_state import jonswap
+    from sphflume.analysis.spectral import welch_spectrum
+    from sphflume.analysis.spectral_split import split_spectra
+    from sphflume.wavemaker.sea_state import jonswap
 
     t = gauges.column("t")
     window = entry["window"]

@@ -104,7 +104,7 @@ def from_records(particles: int, steps: int, integrator: str, threads: int) -> E
 
 def calibrate(setup: Any, steps: int, threads: int) -> Estimate:
     """Time CALIBRATION_STEPS steps of the case itself (after compiling) in a scratch folder."""
-    from sphflume.simulation import Simulation, warm_up
+    from sphflume.simulation.loop import Simulation, warm_up
 
     warm_up(setup)
     particles = setup.lattice.count["total"]

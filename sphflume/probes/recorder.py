@@ -9,9 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import OFFSHORE_GAUGE, Setup, incident_array, wave_numbers
+from sphflume.build.setup import OFFSHORE_GAUGE, Setup, incident_array, wave_numbers
 from sphflume.case.schema import IRREGULAR_WAVEMAKERS, BeachStructureShape
-from sphflume.diagnostics.overtopping import (
+from sphflume.probes.overtopping import (
     OvertoppingLine,
     eurotop_2018,
     gauge_wave_heights,
@@ -19,17 +19,17 @@ from sphflume.diagnostics.overtopping import (
     per_wave_volumes,
     wave_starts,
 )
-from sphflume.diagnostics.probes import PressureProbes, WaveGauges
-from sphflume.diagnostics.reflection import (
+from sphflume.probes.gauges import PressureProbes, WaveGauges
+from sphflume.analysis.reflection import (
     ArrayGeometry,
     RegularSplit,
     harmonics_for,
     split_regular,
 )
-from sphflume.diagnostics.sea_overtopping import sea_overtopping_block
+from sphflume.analysis.sea_overtopping import sea_overtopping_block
 from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
-from sphflume.wavemaker import AbsorbingPiston
+from sphflume.wavemaker.theory import AbsorbingPiston
 
 
 class Recorder:

@@ -20,7 +20,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
 from sphflume import __version__
-from sphflume.build import (
+from sphflume.build.setup import (
     Setup,
     absorption_offset_limit,
     domain_box,
@@ -29,7 +29,7 @@ from sphflume.build import (
     wave_numbers,
 )
 from sphflume.case.schema import MLSFilter, ShepardFilter
-from sphflume.checkpoint import (
+from sphflume.simulation.checkpoint import (
     CHECKPOINT,
     FAILED_CHECKPOINT,
     RESUMABLE_CHANGES,
@@ -39,10 +39,10 @@ from sphflume.checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
-from sphflume.compile_cache import NotCached, compiling_refused
-from sphflume.diagnostics.probes import WaveGauges
-from sphflume.diagnostics.recorder import Recorder
-from sphflume.diagnostics.wave_analysis import wave_analysis_block, wave_analysis_line
+from sphflume.runtime.compile_cache import NotCached, compiling_refused
+from sphflume.probes.gauges import WaveGauges
+from sphflume.probes.recorder import Recorder
+from sphflume.analysis.wave_analysis import wave_analysis_block, wave_analysis_line
 from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED, WALL
 from sphflume.output.paraview_state import write_paraview_state
 from sphflume.output.progress_log import progress_log
@@ -62,18 +62,18 @@ from sphflume.sph.rates import (
     evaluate_rates,
     filter_density,
 )
-from sphflume.stability import Unstable, make_monitor
-from sphflume.threads import (
+from sphflume.simulation.stability import Unstable, make_monitor
+from sphflume.runtime.threads import (
     CHUNK_PARTICLES,
     ThreadGovernor,
     default_threads,
     scheduled,
     usable_cores,
 )
-from sphflume.throughput import record_run
+from sphflume.runtime.throughput import record_run
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import land_on, stable_timestep
-from sphflume.wavemaker import AbsorbingPiston, slow_filters_lead
+from sphflume.wavemaker.theory import AbsorbingPiston, slow_filters_lead
 
 REORDER_INTERVAL = 50
 # Neighbour-list skin as a fraction of the kernel support 2h: the list then holds 21 % more
@@ -544,7 +544,7 @@ def compile_in_child(setup: Setup) -> None:
         {"case": setup.case.model_dump(mode="json", exclude_none=True), "source": setup.source}
     )
     subprocess.run(
-        [sys.executable, "-m", "sphflume.compile_child"],
+        [sys.executable, "-m", "sphflume.simulation.compile_child"],
         input=payload,
         text=True,
         capture_output=True,

@@ -21,7 +21,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parents[1]
 KEPT_VERSIONS = 8  # cache folders of other source versions kept (a few MB each)
 # SPHFLUME_CACHE_DIR moves the cache; the default follows the XDG convention
 CACHE_ENVIRONMENT = "SPHFLUME_CACHE_DIR"

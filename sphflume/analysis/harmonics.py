@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sphflume.wavemaker import wavenumber
+from sphflume.wavemaker.theory import wavenumber
 
 
 def harmonic_amplitudes(

@@ -11,7 +11,7 @@ import numpy as np
 
 from sphflume.case.schema import Case, NoWavemaker, SeriesPistonWavemaker
 from sphflume.geometry.profile import FlumeProfile
-from sphflume.sea_state import (
+from sphflume.wavemaker.sea_state import (
     SeaComponents,
     SpectrumPistonMotion,
     components_for,
@@ -19,7 +19,7 @@ from sphflume.sea_state import (
     sea_components,
     series_components,
 )
-from sphflume.wavemaker import FlexiblePistonMotion, NoMotion, make_motion
+from sphflume.wavemaker.theory import FlexiblePistonMotion, NoMotion, make_motion
 
 
 def case_motion(case: Case, profile: FlumeProfile) -> Any:

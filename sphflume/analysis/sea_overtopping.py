@@ -16,11 +16,11 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import Setup
+from sphflume.build.setup import Setup
 from sphflume.case.schema import BeachStructureShape
-from sphflume.diagnostics.overtopping import eurotop_2018, per_wave_volumes
-from sphflume.diagnostics.wave_analysis import default_start, wave_analysis_block
-from sphflume.diagnostics.waves import up_crossings
+from sphflume.probes.overtopping import eurotop_2018, per_wave_volumes
+from sphflume.analysis.wave_analysis import default_start, wave_analysis_block
+from sphflume.analysis.waves import up_crossings
 from sphflume.output.series import CsvSeries
 
 TOE_ANALYSIS = "toe"

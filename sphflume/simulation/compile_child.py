@@ -11,9 +11,9 @@ import sys
 
 
 def main() -> int:
-    from sphflume.build import build_setup
+    from sphflume.build.setup import build_setup
     from sphflume.case.io import validate_case
-    from sphflume.simulation import exercise_kernels
+    from sphflume.simulation.loop import exercise_kernels
 
     data = json.loads(sys.stdin.read())
     exercise_kernels(build_setup(validate_case(data["case"], data["source"]), data["source"]))

@@ -25,7 +25,7 @@ from sphflume.case.schema import (
 )
 from sphflume.geometry.lattice import Lattice, build_lattice
 from sphflume.geometry.profile import FlumeProfile, make_profile
-from sphflume.paddle_setup import (
+from sphflume.wavemaker.paddle_setup import (
     absorption_room,
     case_motion,
     paddle_travel,
@@ -37,10 +37,10 @@ from sphflume.physics import density as density_terms
 from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
-from sphflume.sea_state import SpectrumPistonMotion, read_signal
+from sphflume.wavemaker.sea_state import SpectrumPistonMotion, read_signal
 from sphflume.sph.kernels import make_kernel
 from sphflume.sph.rates import Particles, Physics
-from sphflume.wavemaker import piston_height_to_stroke, wavelength, wavenumber
+from sphflume.wavemaker.theory import piston_height_to_stroke, wavelength, wavenumber
 
 MIN_PARTICLES_OVER_DEPTH = 4
 MAX_PARTICLES = 10_000_000
@@ -122,7 +122,7 @@ class Setup:
         if isinstance(self.motion, SpectrumPistonMotion):
             facts.insert(0, sea_fact(self.case, self.motion))
             warnings += sea_warnings(self.case, self.motion)
-        from sphflume.diagnostics.wave_analysis import array_warnings  # it imports build
+        from sphflume.analysis.wave_analysis import array_warnings  # it imports build
 
         for analysis in self.case.wave_analysis:
             warnings += array_warnings(self, analysis)

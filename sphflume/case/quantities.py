@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.diagnostics.waves import zero_crossing_statistics
+from sphflume.analysis.waves import zero_crossing_statistics
 
 # the name the [reference] table used before it could name any quantity
 LEGACY_NAMES = {"dimensionless_overtopping": "q_star"}

@@ -1,0 +1,1 @@
+"""What is computed after a run: wave statistics, spectra, reflection split, overtopping windows, reanalysis and report plots."""

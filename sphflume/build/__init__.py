@@ -1,0 +1,1 @@
+"""Case -> runtime objects: the one place where descriptive names meet kernel symbols."""

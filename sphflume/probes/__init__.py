@@ -1,0 +1,1 @@
+"""What is measured while a run goes: wave gauges, pressure probes and the overtopping line, sampled at exact times."""

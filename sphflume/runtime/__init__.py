@@ -1,0 +1,1 @@
+"""The machine a run uses: numba threads, the compile cache, throughput records and the machine record."""

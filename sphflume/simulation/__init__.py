@@ -1,0 +1,1 @@
+"""A run: the model (state + one step), the simulation loop that drives it, checkpoints and the stability monitor."""
