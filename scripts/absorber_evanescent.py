@@ -28,7 +28,7 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from validation_runs import page_header  # noqa: E402
 
 import sphflume.api as api  # noqa: E402
-from sphflume.simulation.loop import ABSORPTION_DRIFT_PERIODS, paddle_motion  # noqa: E402
+from sphflume.build.paddle import ABSORPTION_DRIFT_PERIODS, paddle_motion  # noqa: E402
 from sphflume.wavemaker.theory import AbsorbingPiston, G, piston_height_to_stroke, wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"

@@ -96,11 +96,12 @@ def measure(scene: Scene, steps: int, repeats: int) -> dict:
     import numba
     import numpy as np
 
+    from sphflume.build.model import make_model
     from sphflume.build.setup import build_setup
     from sphflume.case.io import read_case
-    from sphflume.simulation.loop import make_model, warm_up
-    from sphflume.sph.kernels import support_radius
     from sphflume.runtime.threads import ThreadGovernor
+    from sphflume.simulation.warm_up import warm_up
+    from sphflume.sph.kernels import support_radius
 
     setup = build_setup(read_case(ROOT / scene.case, overrides=scene.overrides))
     governor = ThreadGovernor(numba.get_num_threads())  # as sphflume run has it

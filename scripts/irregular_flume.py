@@ -156,8 +156,8 @@ def band_reflection(folder: Path, entry: dict) -> list[tuple[float, float]]:
     run kept in ``folder`` whose summary's array analysis is ``entry``."""
     import numpy as np
 
-    from sphflume.case.io import validate_saved_case
     from sphflume.analysis.spectral_split import split_spectra
+    from sphflume.case.io import validate_saved_case
     from sphflume.output.series import CsvSeries
 
     summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))

@@ -60,9 +60,9 @@ def profile(
     import numba
     import numpy as np
 
-    from sphflume.simulation import loop as sim_module
     from sphflume.build.setup import build_setup
     from sphflume.case.io import read_case
+    from sphflume.simulation import loop as sim_module
     from sphflume.simulation.checkpoint import CHECKPOINT, read_checkpoint
     from sphflume.sph import rates as rates_module
     from sphflume.sph.kernels import support_radius

@@ -46,10 +46,10 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from bench import machine  # noqa: E402  (the same machine description as the benchmark)
 
 from sphflume import batch  # noqa: E402
-from sphflume.probes.overtopping import EVENTS_CONVENTION, WINDOW_CONVENTION  # noqa: E402
 from sphflume.analysis.reanalysis import reanalyse  # noqa: E402
-from sphflume.output.atomic import atomic_write_bytes, atomic_write_text  # noqa: E402
 from sphflume.case.quantities import parse_quantity  # noqa: E402
+from sphflume.output.atomic import atomic_write_bytes, atomic_write_text  # noqa: E402
+from sphflume.probes.overtopping import EVENTS_CONVENTION, WINDOW_CONVENTION  # noqa: E402
 from sphflume.studies.resolution import (  # noqa: E402  (the study's judgement, shared)
     ORDER_RANGE,
     Extrapolation,

@@ -40,8 +40,8 @@ from sphflume.analysis.flume_analysis import (  # noqa: E402
     wave_heights,
     weggel_breaker_depth,
 )
-from sphflume.probes.overtopping import wave_starts  # noqa: E402
 from sphflume.output.series import CsvSeries  # noqa: E402
+from sphflume.probes.overtopping import wave_starts  # noqa: E402
 
 RECORDS = ROOT / "cases" / "saville" / "diagnosis"
 STUDY_RESULTS = ROOT / "cases" / "saville" / "results"

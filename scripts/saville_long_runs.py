@@ -58,10 +58,10 @@ from validation_runs import (  # noqa: E402
     run_then_write,
 )
 
+from sphflume.analysis.reanalysis import overtopping_of  # noqa: E402
 from sphflume.build.setup import absorption_offset_limit, build_setup  # noqa: E402
 from sphflume.case.io import validate_saved_case  # noqa: E402
 from sphflume.simulation.checkpoint import CHECKPOINT  # noqa: E402
-from sphflume.analysis.reanalysis import overtopping_of  # noqa: E402
 
 OUT = ROOT / "runs" / "saville_long"
 KEPT = ROOT / "cases" / "saville" / "long_results"

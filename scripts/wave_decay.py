@@ -22,9 +22,9 @@ from pathlib import Path
 import numpy as np
 
 import sphflume
-from sphflume.case.io import validate_case
 from sphflume.analysis.harmonics import harmonic_amplitudes
 from sphflume.analysis.waves import zero_crossing_statistics
+from sphflume.case.io import validate_case
 from sphflume.wavemaker.theory import wavenumber
 
 DEPTH, PERIOD, HEIGHT = 0.4, 1.2, 0.08

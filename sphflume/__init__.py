@@ -1,9 +1,8 @@
 """sphflume: a numerical wave flume (2D weakly-compressible SPH) for coastal engineers."""
 
-__version__ = "0.1.0"
-
 from sphflume.runtime.compile_cache import configure_compile_cache  # noqa: E402
 from sphflume.runtime.threads import configure_threading  # noqa: E402
+from sphflume.version import __version__
 
 configure_threading()  # before any of numba's threads start
 configure_compile_cache()  # before any jitted function is defined

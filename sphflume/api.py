@@ -15,6 +15,7 @@ from typing import Any
 from sphflume.build.setup import Setup, build_setup
 from sphflume.case.io import read_case
 from sphflume.case.schema import Case
+from sphflume.simulation.loop import run_setup
 from sphflume.sph.rates import Particles
 
 
@@ -58,8 +59,6 @@ def run(
     :func:`sphflume.simulation.run_setup`); ``overwrite=True`` replaces an earlier run there.
     """
     from rich.console import Console
-
-    from sphflume.simulation.loop import run_setup
 
     built = setup(case, overrides)
     console = Console(stderr=True) if progress else None

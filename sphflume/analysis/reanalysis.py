@@ -13,13 +13,13 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
-from sphflume import __version__
+from sphflume.analysis.wave_analysis import wave_analysis_block
 from sphflume.build.setup import Setup, build_setup
 from sphflume.case.io import CaseError, validate_saved_case
-from sphflume.probes.recorder import line_summary
-from sphflume.analysis.wave_analysis import wave_analysis_block
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
+from sphflume.probes.recorder import line_summary
+from sphflume.version import __version__
 
 
 class ReanalysisError(ValueError):

@@ -18,8 +18,11 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from sphflume.analysis.spectral import welch_spectrum
+from sphflume.analysis.spectral_split import split_spectra
 from sphflume.output.series import CsvSeries
 from sphflume.output.vtu import PARTICLE_KINDS, read_pvd
+from sphflume.wavemaker.sea_state import jonswap
 
 __all__ = ["ReportError", "write_report"]
 
@@ -110,9 +113,6 @@ def write_report(
 def _plot_spectrum(gauges: CsvSeries, entry: dict[str, Any], path: Path, title: str) -> Path:
     """The first gauge's spectrum over the analysis window, the incident and reflected spectra
     of an array, and the target sea's JONSWAP spectrum, as summary.json's block made them."""
-    from sphflume.analysis.spectral import welch_spectrum
-    from sphflume.analysis.spectral_split import split_spectra
-    from sphflume.wavemaker.sea_state import jonswap
 
     t = gauges.column("t")
     window = entry["window"]

@@ -16,12 +16,12 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build.setup import Setup
-from sphflume.case.schema import BeachStructureShape
-from sphflume.probes.overtopping import eurotop_2018, per_wave_volumes
 from sphflume.analysis.wave_analysis import default_start, wave_analysis_block
 from sphflume.analysis.waves import up_crossings
+from sphflume.build.setup import Setup
+from sphflume.case.schema import BeachStructureShape
 from sphflume.output.series import CsvSeries
+from sphflume.probes.overtopping import eurotop_2018, per_wave_volumes
 
 TOE_ANALYSIS = "toe"
 EUROTOP_FORMULA = (

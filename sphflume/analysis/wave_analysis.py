@@ -13,11 +13,12 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build.setup import Setup, wave_numbers
-from sphflume.case.schema import IRREGULAR_WAVEMAKERS, WaveAnalysis
 from sphflume.analysis.spectral import DEFAULT_SEGMENTS, spectral_statistics, welch_spectrum
-from sphflume.analysis.spectral_split import spacing_warnings, split_spectra
+from sphflume.analysis.spectral_split import split_spectra
 from sphflume.analysis.waves import sea_statistics, up_crossings
+from sphflume.build.setup import Setup
+from sphflume.build.waves import array_depth, array_positions, array_warnings, wave_numbers
+from sphflume.case.schema import IRREGULAR_WAVEMAKERS, WaveAnalysis
 from sphflume.output.series import CsvSeries
 from sphflume.wavemaker.theory import group_velocity
 
@@ -103,34 +104,13 @@ def segment_seconds(setup: Setup, analysis: WaveAnalysis, window: float) -> floa
     return max(window * 2.0 / (DEFAULT_SEGMENTS + 1), shortest)
 
 
-def array_depth(setup: Setup, x: list[float]) -> float:
-    """The still-water depth the split takes for the array: the mean over its gauges."""
-    return float(np.mean([setup.profile.water_depth_at(xj) for xj in x]))
-
-
-def array_warnings(setup: Setup, analysis: WaveAnalysis) -> list[str]:
-    """What is wrong with an array's spacing for the target's peak period (validate)."""
-    waves = wave_numbers(setup.case, setup.profile)
-    if waves is None or len(analysis.gauges) < 2:
-        return []
-    x = _positions(setup, analysis)
-    depth = array_depth(setup, x)
-    found = spacing_warnings(x, waves.period, depth, setup.case.fluid.gravity)
-    return [f"wave_analysis {analysis.name!r}: {text}" for text in found]
-
-
 def _finite(t: np.ndarray, eta: np.ndarray, t0: float) -> tuple[np.ndarray, np.ndarray]:
     keep = (t >= t0) & np.isfinite(eta)
     return t[keep], eta[keep]
 
 
-def _positions(setup: Setup, analysis: WaveAnalysis) -> list[float]:
-    where = {gauge.name: gauge.x for gauge in setup.case.gauges}
-    return [where[name] for name in analysis.gauges]
-
-
 def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSeries) -> dict:
-    x = _positions(setup, analysis)
+    x = array_positions(setup.case, analysis)
     t0 = analysis.start if analysis.start is not None else default_start(setup, x)
     t1 = analysis.end if analysis.end is not None else float(t[-1])
     entry: dict[str, Any] = {"name": analysis.name, "gauges": list(analysis.gauges), "x_m": x}
@@ -181,14 +161,14 @@ def _analyse(setup: Setup, analysis: WaveAnalysis, t: np.ndarray, gauges: CsvSer
             t[inside],
             records,
             x,
-            array_depth(setup, x),
+            array_depth(setup.profile, x),
             segment,
             frequencies,
             setup.case.fluid.gravity,
         )
         entry["split"] = split.summary() | {
             "at_gauge": analysis.gauges[0],
-            "depth_m": array_depth(setup, x),
-            "spacing_warnings": array_warnings(setup, analysis),
+            "depth_m": array_depth(setup.profile, x),
+            "spacing_warnings": array_warnings(setup.case, setup.profile, analysis),
         }
     return entry

@@ -15,6 +15,7 @@ from typing import Any
 from sphflume.case.io import CaseError, Problem, case_to_dict, parse_override, read_case
 from sphflume.output.summary import to_jsonable
 from sphflume.simulation.checkpoint import CHECKPOINT, changed_keys, incompatible_keys
+from sphflume.simulation.loop import holds_run
 
 
 class PlanError(Exception):
@@ -162,7 +163,6 @@ def _folder_action(folder: Path, case: Any, overwrite: bool) -> str:
     completed run given a longer duration is extended, and a run the stability monitor stopped
     continues from its last good checkpoint once its stability or CFL settings change.
     """
-    from sphflume.simulation.loop import holds_run
 
     if not holds_run(folder):
         return "run"

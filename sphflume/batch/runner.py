@@ -15,9 +15,11 @@ from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
+from sphflume import api
 from sphflume.batch.planning import Job, Outcome, PlanError, parse_sweep, plan, read_summary
 from sphflume.batch.table import COLUMNS, read_table, rows, write_tables
 from sphflume.output.summary import to_jsonable
+from sphflume.runtime.threads import usable_cores
 from sphflume.simulation.checkpoint import CHECKPOINT
 
 __all__ = [
@@ -60,8 +62,6 @@ def run_job(job: Job, channel: Any = None, stop: Any = None) -> Outcome:
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGINT, signal.default_int_handler) if in_main_thread else None
     try:
-        from sphflume import api
-
         # an unfinished run continues from its checkpoint (one killed before writing any
         # starts over)
         resume = job.action == "unfinished" and (Path(job.folder) / CHECKPOINT).exists()
@@ -120,7 +120,6 @@ def _write_error(folder: str, detail: str) -> None:
 def default_threads(jobs: int) -> int:
     """Threads per worker when not given: the cores this process may use (affinity mask,
     numba's pool) shared among jobs."""
-    from sphflume.runtime.threads import usable_cores
 
     return max(1, usable_cores() // max(1, jobs))
 

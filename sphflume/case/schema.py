@@ -11,6 +11,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, Strict, field_validator, model_validator
 
+from sphflume.case.quantities import QuantityError, parse_quantity
+
 # Strict: TOML values are typed, so a number must be written as one (not `true` or "0.1");
 # an int is still a valid float.
 Real = Annotated[float, Strict()]
@@ -559,8 +561,6 @@ class Reference(Section):
     @field_validator("quantity")
     @classmethod
     def _known_quantity(cls, value: str) -> str:
-        from sphflume.case.quantities import QuantityError, parse_quantity
-
         try:
             parse_quantity(value)
         except QuantityError as error:
@@ -569,8 +569,6 @@ class Reference(Section):
 
     @property
     def is_q_star(self) -> bool:
-        from sphflume.case.quantities import parse_quantity
-
         return parse_quantity(self.quantity).kind == "q_star"
 
 

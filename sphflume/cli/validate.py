@@ -66,6 +66,7 @@ def validate(
 def _wall_time_estimate(setup, info: dict, calibrate: bool) -> dict | None:
     from sphflume.runtime import throughput
     from sphflume.runtime.threads import default_threads, threads_by_size
+    from sphflume.simulation.calibrate import calibrate as calibrated
 
     particles, steps = info["particles"]["total"], info["steps_estimate"]
     if calibrate:
@@ -73,7 +74,7 @@ def _wall_time_estimate(setup, info: dict, calibrate: bool) -> dict | None:
 
         threads = default_threads(particles)  # what a run would use now
         numba.set_num_threads(threads)
-        return throughput.calibrate(setup, steps, threads).as_dict()
+        return calibrated(setup, steps, threads).as_dict()
     # the threads a run would use on an idle machine: no load sample for a quick validate
     threads = min(usable_cores(), threads_by_size(particles))
     integrator = setup.case.numerics.integrator

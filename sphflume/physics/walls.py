@@ -11,6 +11,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
+from sphflume.geometry.lattice import PADDLE, WALL
 from sphflume.sph.terms import fast_role
 
 FLUID = 0
@@ -233,9 +236,6 @@ def mirrors_density(walls: object) -> bool:
 def ghost_nodes(x, z, kind, nx, nz):
     """The ghost node of each wall and paddle particle of modified dynamic walls, r + (nx, nz)
     (:class:`ModifiedDynamicWalls`); NaN (no node) for every other particle."""
-    import numpy as np
-
-    from sphflume.geometry.lattice import PADDLE, WALL
 
     wall = (kind == WALL) | (kind == PADDLE)  # not a retired particle
     qx = np.where(wall, x + nx, np.nan)

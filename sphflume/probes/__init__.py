@@ -1,1 +1,3 @@
-"""What is measured while a run goes: wave gauges, pressure probes and the overtopping line, sampled at exact times."""
+"""What is measured while a run goes: wave gauges, pressure probes and the overtopping line, sampled
+at exact times.
+"""

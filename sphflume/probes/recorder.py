@@ -9,8 +9,18 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build.setup import OFFSHORE_GAUGE, Setup, incident_array, wave_numbers
+from sphflume.analysis.reflection import (
+    ArrayGeometry,
+    RegularSplit,
+    harmonics_for,
+    split_regular,
+)
+from sphflume.analysis.sea_overtopping import sea_overtopping_block
+from sphflume.build.setup import Setup
+from sphflume.build.waves import OFFSHORE_GAUGE, incident_array, wave_numbers
 from sphflume.case.schema import IRREGULAR_WAVEMAKERS, BeachStructureShape
+from sphflume.output.series import CsvSeries
+from sphflume.probes.gauges import PressureProbes, WaveGauges
 from sphflume.probes.overtopping import (
     OvertoppingLine,
     eurotop_2018,
@@ -19,15 +29,6 @@ from sphflume.probes.overtopping import (
     per_wave_volumes,
     wave_starts,
 )
-from sphflume.probes.gauges import PressureProbes, WaveGauges
-from sphflume.analysis.reflection import (
-    ArrayGeometry,
-    RegularSplit,
-    harmonics_for,
-    split_regular,
-)
-from sphflume.analysis.sea_overtopping import sea_overtopping_block
-from sphflume.output.series import CsvSeries
 from sphflume.sph.kernels import support_radius
 from sphflume.wavemaker.theory import AbsorbingPiston
 

@@ -1,1 +1,3 @@
-"""The machine a run uses: numba threads, the compile cache, throughput records and the machine record."""
+"""The machine a run uses: numba threads, the compile cache, throughput records and the machine
+record.
+"""

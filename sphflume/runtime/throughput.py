@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import statistics
-import tempfile
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,9 +22,12 @@ from typing import Any
 from sphflume.output.atomic import atomic_write_text
 
 FILE_ENVIRONMENT = "SPHFLUME_THROUGHPUT_FILE"
+
+
 KEPT_RECORDS = 50
+
+
 MIN_STEPS, MIN_WALL_S = 500, 5.0  # shorter runs measure start-up more than speed
-CALIBRATION_STEPS = 30
 
 
 @dataclass(frozen=True)
@@ -98,27 +100,5 @@ def from_records(particles: int, steps: int, integrator: str, threads: int) -> E
     basis = (
         f"the median speed of the last {len(chosen)} {integrator} run(s) recorded on this "
         f"machine ({'/'.join(str(c) for c in counts)} thread(s), {record_path()})"
-    )
-    return Estimate(particles * steps / rate, rate, basis)
-
-
-def calibrate(setup: Any, steps: int, threads: int) -> Estimate:
-    """Time CALIBRATION_STEPS steps of the case itself (after compiling) in a scratch folder."""
-    from sphflume.simulation.loop import Simulation, warm_up
-
-    warm_up(setup)
-    particles = setup.lattice.count["total"]
-    with tempfile.TemporaryDirectory() as scratch:
-        simulation = Simulation(setup, Path(scratch), overwrite=True, resume=False)
-        simulation.step(setup.case.run.duration)  # the first step builds the list
-        started = time.perf_counter()
-        for _ in range(CALIBRATION_STEPS):
-            simulation.step(setup.case.run.duration)
-        wall = time.perf_counter() - started
-    rate = particles * CALIBRATION_STEPS / wall
-    basis = (
-        f"{CALIBRATION_STEPS} steps of this case from rest, timed now on {threads} thread(s) "
-        "(a developed flow with breaking waves ran 1.1-1.5 times slower per step in "
-        "docs/benchmarks/profile_2026-12-16_46bac0f.md)"
     )
     return Estimate(particles * steps / rate, rate, basis)

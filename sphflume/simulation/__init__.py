@@ -1,1 +1,3 @@
-"""A run: the model (state + one step), the simulation loop that drives it, checkpoints and the stability monitor."""
+"""A run: the model (state + one step), the simulation loop that drives it, checkpoints and the
+stability monitor.
+"""

@@ -19,8 +19,9 @@ from typing import Any
 import h5py
 import numpy as np
 
-from sphflume import __version__
+from sphflume.case.io import CaseError, case_to_dict, validate_saved_case
 from sphflume.output.atomic import atomic_path
+from sphflume.version import __version__
 
 CHECKPOINT = "checkpoint.h5"
 FAILED_CHECKPOINT = "checkpoint_unstable.h5"
@@ -125,7 +126,6 @@ def incompatible_keys(saved: dict[str, Any], given: dict[str, Any]) -> list[str]
 def _as_read_now(case: dict[str, Any]) -> dict[str, Any]:
     """The case dict with the present schema's defaults filled in (as it is, if it no longer
     validates: then its keys themselves are the difference)."""
-    from sphflume.case.io import CaseError, case_to_dict, validate_saved_case
 
     try:
         return json.loads(json.dumps(case_to_dict(validate_saved_case(case))))

@@ -9,11 +9,12 @@ from __future__ import annotations
 import json
 import sys
 
+from sphflume.build.setup import build_setup
+from sphflume.case.io import validate_case
+from sphflume.simulation.warm_up import exercise_kernels
+
 
 def main() -> int:
-    from sphflume.build.setup import build_setup
-    from sphflume.case.io import validate_case
-    from sphflume.simulation.loop import exercise_kernels
 
     data = json.loads(sys.stdin.read())
     exercise_kernels(build_setup(validate_case(data["case"], data["source"]), data["source"]))

@@ -24,6 +24,8 @@ from sphflume.geometry.lattice import FLUID, PADDLE, WALL
 from sphflume.physics.density import density_diffusion, diffuses
 from sphflume.physics.eos import pressure_and_sound_speed
 from sphflume.physics.viscosity import (
+    NoTurbulence,
+    SPSTurbulence,
     sps_stress,
     uses_sound_speed,
     uses_strain_rate,
@@ -38,9 +40,9 @@ from sphflume.physics.walls import (
     wall_pressure_term,
     wall_reach2,
 )
+from sphflume.runtime.threads import CHUNK_BLOCKS, scheduled
 from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
 from sphflume.sph.terms import FAST_MATH, fast_role
-from sphflume.runtime.threads import CHUNK_BLOCKS, scheduled
 
 
 class Physics(NamedTuple):
@@ -138,7 +140,6 @@ def _sps(turb, txx_i, txz_i, tzz_i, txx_j, txz_j, tzz_j, inv_rho_i, inv_rho_j, F
 
 
 def _register_sps() -> None:
-    from sphflume.physics.viscosity import NoTurbulence, SPSTurbulence
 
     sps_acceleration.implements(NoTurbulence)(_no_sps)
     sps_acceleration.implements(SPSTurbulence)(_sps)

@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from sphflume.build.model import make_model
 from sphflume.build.setup import Setup
-from sphflume.simulation.loop import Model, make_model
+from sphflume.simulation.model import Model
 from sphflume.sph.rates import Particles
 
 FLUID = 0

@@ -20,9 +20,10 @@ from pathlib import Path
 from typing import Any
 
 from sphflume.batch import read_summary
-from sphflume.runtime.machine import describe
+from sphflume.case.quantities import Quantity, parse_quantity
 from sphflume.output.atomic import atomic_write_text
-from sphflume.case.quantities import Quantity, parse_quantity, value_of
+from sphflume.runtime.machine import describe
+from sphflume.studies.quantities import value_of
 from sphflume.studies.resolution import (
     ORDER_RANGE,
     CostModel,

@@ -15,8 +15,8 @@ import tomli_w
 from typer.testing import CliRunner
 
 from sphflume.case.io import read_case, validate_case
-from sphflume.cli import app
 from sphflume.case.templates import TEMPLATES
+from sphflume.cli import app
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 SAVILLE1 = CASES / "saville" / "config1.toml"

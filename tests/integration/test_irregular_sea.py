@@ -13,8 +13,8 @@ import tomli_w
 from typer.testing import CliRunner
 
 import sphflume
-from sphflume.cli import app
 from sphflume.analysis.report import write_report
+from sphflume.cli import app
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 EXIT_INVALID = 2

@@ -13,9 +13,9 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from sphflume.analysis.reanalysis import ReanalysisError, reanalyse
 from sphflume.case.io import case_to_dict, read_case
 from sphflume.cli import app
-from sphflume.analysis.reanalysis import ReanalysisError, reanalyse
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import to_jsonable
 
@@ -161,8 +161,8 @@ def test_each_wave_is_split_into_incident_and_reflected_over_the_incident_array(
     """An array named by overtopping.incident_gauges: each wave at the offshore gauge, an
     incident wave 0.9 m high and a reflected one 0.3 m (on the 1:10 beach, phases and
     shoaling as linear theory has them), comes back as such in summary.json."""
-    from sphflume.build.setup import build_setup
     from sphflume.analysis.reflection import ArrayGeometry
+    from sphflume.build.setup import build_setup
 
     gauges_set = "gauges=[" + ", ".join(f'{{name="{n}", x={x}}}' for n, x in ARRAY.items())
     gauges_set += ', {name="toe", x=24.6}]'

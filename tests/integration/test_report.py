@@ -11,8 +11,8 @@ import pytest
 from typer.testing import CliRunner
 
 import sphflume
-from sphflume.cli import app
 from sphflume.analysis.report import ReportError, write_report
+from sphflume.cli import app
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 TINY = [

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 import sphflume
-from sphflume.simulation.checkpoint import read_checkpoint
 from sphflume.output.series import CsvSeries
 from sphflume.output.vtu import read_pvd
+from sphflume.simulation.checkpoint import read_checkpoint
 
 SERIES = ("gauges.csv", "pressure.csv", "overtopping.csv")
 

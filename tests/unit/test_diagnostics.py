@@ -8,6 +8,8 @@ import math
 import numpy as np
 import pytest
 
+from sphflume.geometry.lattice import RETIRED
+from sphflume.probes.gauges import PressureProbes, WaveGauges, highest_crossing
 from sphflume.probes.overtopping import (
     OvertoppingLine,
     eurotop_2018,
@@ -15,8 +17,6 @@ from sphflume.probes.overtopping import (
     mean_overtopping,
     wave_starts,
 )
-from sphflume.probes.gauges import PressureProbes, WaveGauges, highest_crossing
-from sphflume.geometry.lattice import RETIRED
 from sphflume.sph.kernels import make_kernel
 
 DX = 0.05

@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphflume.build.setup import build_setup, initial_particles
+from sphflume.build.scene import initial_particles
+from sphflume.build.setup import build_setup
 from sphflume.case.io import read_case
 from sphflume.physics.eos import density_for_pressure, make_tait_eos, pressure, sound_speed
 from tests import naive

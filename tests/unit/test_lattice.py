@@ -21,6 +21,7 @@ from pydantic import ValidationError
 from sphflume.build.setup import build_setup
 from sphflume.case.io import read_case, validate_case
 from sphflume.case.schema import BeachStructureShape, Flume, PolylineShape
+from sphflume.case.templates import TEMPLATES
 from sphflume.geometry.lattice import (
     FLUID,
     PADDLE,
@@ -31,7 +32,6 @@ from sphflume.geometry.lattice import (
     wall_lines,
 )
 from sphflume.geometry.profile import make_profile
-from sphflume.case.templates import TEMPLATES
 
 CASES = Path(__file__).resolve().parents[2] / "cases"
 SAVILLE = [CASES / "saville" / f"config{n}.toml" for n in (1, 2, 3, 4)]

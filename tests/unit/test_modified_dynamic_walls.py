@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from sphflume.build.model import make_model
 from sphflume.build.setup import build_setup
 from sphflume.case.io import validate_case
 from sphflume.geometry.lattice import FLUID, PADDLE, WALL
-from sphflume.simulation.loop import make_model
 from sphflume.sph.neighbours import build_point_neighbour_list, make_cell_grid
 from sphflume.sph.rates import MirrorPass, run_pass
 from sphflume.studies.standing_wave import tank_case

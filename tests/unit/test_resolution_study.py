@@ -10,7 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sphflume.case.quantities import QuantityError, parse_quantity, value_of
+from sphflume.case.quantities import QuantityError, parse_quantity
+from sphflume.studies.quantities import value_of
 from sphflume.studies.resolution import (
     COST_EXPONENT,
     cost_model,

@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from sphflume.analysis.spectral import spectral_statistics, welch_spectrum
 from sphflume.build.setup import build_setup
 from sphflume.case.io import read_case
+from sphflume.output.series import CsvSeries
 from sphflume.probes.overtopping import eurotop_2018
 from sphflume.probes.recorder import line_summary
-from sphflume.analysis.spectral import spectral_statistics, welch_spectrum
-from sphflume.output.series import CsvSeries
 from sphflume.wavemaker.sea_state import sea_components
 from sphflume.wavemaker.theory import wavenumber
 

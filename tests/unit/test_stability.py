@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 import sphflume
-from sphflume.build.setup import domain_box
+from sphflume.build.model import make_model
+from sphflume.build.scene import domain_box
+from sphflume.geometry.lattice import FLUID, RETIRED
 from sphflume.simulation.checkpoint import (
     Checkpoint,
     ResumeError,
@@ -17,8 +19,6 @@ from sphflume.simulation.checkpoint import (
     read_checkpoint,
     write_checkpoint,
 )
-from sphflume.geometry.lattice import RETIRED
-from sphflume.simulation.loop import FLUID, make_model
 from sphflume.simulation.stability import Unstable, make_monitor
 
 

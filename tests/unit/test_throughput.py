@@ -10,9 +10,10 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from sphflume.runtime import throughput
 from sphflume.case.io import read_case
 from sphflume.cli import app
+from sphflume.runtime import throughput
+from sphflume.simulation.calibrate import CALIBRATION_STEPS
 
 runner = CliRunner()
 
@@ -95,5 +96,5 @@ def test_calibration_times_the_case_itself(record, cases_dir) -> None:
     info = json.loads(result.stdout)
     estimate = info["wall_time_estimate"]
     assert estimate["particle_steps_per_s"] > 1e4
-    assert f"{throughput.CALIBRATION_STEPS} steps of this case" in estimate["basis"]
+    assert f"{CALIBRATION_STEPS} steps of this case" in estimate["basis"]
     assert throughput.read_records() == []  # a calibration is not a run

@@ -113,7 +113,7 @@ def test_land_on_single_step_bounds(dt: float, remaining: float) -> None:
 
 def test_a_schedule_reaches_times_that_round_off_puts_just_beyond() -> None:
     """3 * 0.1 = 0.30000000000000004: a 0.3 s run still has its snapshot at 0.3 s."""
-    from sphflume.simulation.loop import Every
+    from sphflume.time_stepping.schedule import Every
 
     schedule = Every(0.1)
     assert [schedule.due(t) for t in (0.05, 0.1, 0.15, 0.2, 0.3)] == [

@@ -579,7 +579,7 @@ def test_the_lag_filter_delays_the_excess_by_k_s_at_the_wave_frequency_keeping_i
     """The gauge stands s in front of the face: an incoming wave reaches it k s earlier. The
     absorber's low pass with tan(k s)/omega as time constant delays a sinusoidal excess by
     that phase and, with its gain restored, keeps its amplitude."""
-    from sphflume.simulation.loop import gauge_lag_time
+    from sphflume.build.paddle import gauge_lag_time
 
     period, wavelength, s = 1.2, 1.94, 0.1
     omega = 2 * math.pi / period
@@ -600,7 +600,7 @@ def test_with_its_lead_taken_back_the_correction_is_in_phase_with_the_ideal_one(
     """An incoming excess A sin(omega t) at the face (no gauge distance): the ideal paddle
     offset is -G times its integral. The slow part's tracker and the drift term put the
     correction ahead by slow_filters_lead; the lag filter, given that lead, takes it back."""
-    from sphflume.simulation.loop import ABSORPTION_DRIFT_PERIODS, gauge_lag_time
+    from sphflume.build.paddle import ABSORPTION_DRIFT_PERIODS, gauge_lag_time
     from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion, slow_filters_lead
 
     period, gain, amplitude = 1.2, 2.0, 0.01
