@@ -28,8 +28,12 @@ sys.path.insert(0, str(ROOT / "scripts"))
 from validation_runs import page_header  # noqa: E402
 
 import sphflume.api as api  # noqa: E402
-from sphflume.build.paddle import ABSORPTION_DRIFT_PERIODS, paddle_motion  # noqa: E402
-from sphflume.wavemaker.theory import AbsorbingPiston, G, piston_height_to_stroke, wavenumber  # noqa: E402
+from sphflume.build.paddle import paddle_motion  # noqa: E402
+from sphflume.wavemaker.absorption import (  # noqa: E402
+    ABSORPTION_DRIFT_PERIODS,
+    AbsorbingPiston,
+)
+from sphflume.wavemaker.theory import G, piston_height_to_stroke, wavenumber  # noqa: E402
 
 CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 PAGE = ROOT / "docs" / "validation" / "absorber_evanescent.md"

@@ -128,7 +128,7 @@ def _speeds() -> tuple[np.ndarray, np.ndarray]:
 def lossless_sea(sim, t: np.ndarray, distance: float) -> np.ndarray:
     """The paddle's target sea after ``distance`` metres of travel without loss: each
     component delayed by its phase and its front (the paddle's ramp) by its group velocity."""
-    from sphflume.wavemaker.theory import ramp
+    from sphflume.wavemaker.motions import ramp
 
     sea = sim.motion.components
     k, speed = _speeds()

@@ -63,13 +63,15 @@ def profile(
     from sphflume.build.setup import build_setup
     from sphflume.case.io import read_case
     from sphflume.simulation import loop as sim_module
+    from sphflume.simulation import model as model_module
     from sphflume.simulation.checkpoint import CHECKPOINT, read_checkpoint
+    from sphflume.simulation.warm_up import warm_up
     from sphflume.sph import rates as rates_module
     from sphflume.sph.kernels import support_radius
 
     numba.set_num_threads(threads)
     setup = build_setup(read_case(ROOT / case, overrides=overrides))
-    sim_module.warm_up(setup)
+    warm_up(setup)
     totals: dict[str, float] = defaultdict(float)
 
     def timed(name, function):
@@ -116,7 +118,7 @@ def profile(
         if model.before_step is not None:  # an absorbing paddle reads its gauge
             model.before_step = timed("paddle's absorption (its gauge)", model.before_step)
         model.reorder = timed("re-sort by cell", model.reorder)
-        sim_module.stable_timestep = timed("time step", sim_module.stable_timestep)
+        model_module.stable_timestep = timed("time step", model_module.stable_timestep)
         simulation.sample = timed("probes (gauges, overtopping line)", simulation.sample)
         simulation.snapshot = timed("snapshots", simulation.snapshot)
         simulation.monitor.check = timed("stability monitor", simulation.monitor.check)

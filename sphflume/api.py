@@ -16,7 +16,7 @@ from sphflume.build.setup import Setup, build_setup
 from sphflume.case.io import read_case
 from sphflume.case.schema import Case
 from sphflume.simulation.loop import run_setup
-from sphflume.sph.rates import Particles
+from sphflume.sph.state import Particles
 
 
 @dataclass(frozen=True)

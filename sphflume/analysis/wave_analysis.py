@@ -18,7 +18,8 @@ from sphflume.analysis.spectral_split import split_spectra
 from sphflume.analysis.waves import sea_statistics, up_crossings
 from sphflume.build.setup import Setup
 from sphflume.build.waves import array_depth, array_positions, array_warnings, wave_numbers
-from sphflume.case.schema import IRREGULAR_WAVEMAKERS, WaveAnalysis
+from sphflume.case.schema import WaveAnalysis
+from sphflume.case.wavemakers import IRREGULAR_WAVEMAKERS
 from sphflume.output.series import CsvSeries
 from sphflume.wavemaker.theory import group_velocity
 

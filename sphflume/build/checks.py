@@ -13,12 +13,8 @@ from sphflume.build.layout import flat_length, overtopping_x, wall_layers
 from sphflume.build.waves import OFFSHORE_GAUGE, wave_numbers
 from sphflume.case import limits
 from sphflume.case.io import Problem
-from sphflume.case.schema import (
-    IRREGULAR_WAVEMAKERS,
-    Case,
-    NoWavemaker,
-    SeriesPistonWavemaker,
-)
+from sphflume.case.schema import Case
+from sphflume.case.wavemakers import IRREGULAR_WAVEMAKERS, NoWavemaker, SeriesPistonWavemaker
 from sphflume.geometry.profile import FlumeProfile
 from sphflume.wavemaker.paddle_setup import (
     case_motion,

@@ -11,10 +11,7 @@ from sphflume.build.scene import domain_box, initial_particles, make_physics
 from sphflume.build.setup import Setup
 from sphflume.case.schema import MLSFilter, ShepardFilter
 from sphflume.simulation.model import Model
-from sphflume.sph.rates import (
-    MLSPass,
-    ShepardPass,
-)
+from sphflume.sph.state import MLSPass, ShepardPass
 
 
 def make_model(setup: Setup) -> Model:

@@ -11,7 +11,12 @@ from sphflume.build.setup import Setup, absorption_offset_limit
 from sphflume.build.waves import wave_numbers
 from sphflume.probes.gauges import WaveGauges
 from sphflume.sph.kernels import make_kernel, support_radius
-from sphflume.wavemaker.theory import AbsorbingPiston, slow_filters_lead
+from sphflume.wavemaker.absorption import (
+    ABSORPTION_DRIFT_PERIODS,
+    AbsorbingPiston,
+    gauge_lag_time,
+    slow_filters_lead,
+)
 
 
 def paddle_motion(setup: Setup) -> Any:
@@ -51,21 +56,3 @@ def paddle_motion(setup: Setup) -> Any:
             slow_filters_lead(AbsorbingPiston.MEAN_PERIODS, ABSORPTION_DRIFT_PERIODS),
         ),
     )
-
-
-def gauge_lag_time(
-    gauge_offset: float, wavelength: float, omega: float, lead: float = 0.0
-) -> float:
-    """The lag filter's time constant that delays the absorber's reading by the phase an
-    incoming wave gains on its way from the gauge to the face, k s, and by ``lead``, what the
-    slow filters put ahead (:func:`~sphflume.wavemaker.slow_filters_lead`); capped at 45
-    degrees."""
-    phase = min(2.0 * math.pi * gauge_offset / wavelength + lead, math.pi / 4)
-    return math.tan(phase) / omega
-
-
-# the drift correction's time scale, in wave periods. A step of about 4 cm in the level at
-# the Saville paddle (the returned water's long wave) moved the offset by 0.54 m at most with
-# the tracker over 2.5 periods and this drift (measured, configuration 1 at dx 0.1 m), where
-# a tracker over 5 periods and a drift over 4 took it to the stroke's end (0.66 m)
-ABSORPTION_DRIFT_PERIODS = 2

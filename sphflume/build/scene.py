@@ -17,7 +17,7 @@ from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
 from sphflume.sph.kernels import make_kernel
-from sphflume.sph.rates import Particles, Physics
+from sphflume.sph.state import Particles, Physics
 
 
 def make_physics(setup: Setup) -> Physics:

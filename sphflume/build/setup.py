@@ -19,11 +19,8 @@ from sphflume.build.layout import drain_zone, overtopping_x, return_zone, wall_l
 from sphflume.build.waves import array_warnings, wave_numbers
 from sphflume.case import limits
 from sphflume.case.io import CaseError, Problem
-from sphflume.case.schema import (
-    Case,
-    ModifiedDynamicWalls,
-    NoWavemaker,
-)
+from sphflume.case.schema import Case, ModifiedDynamicWalls
+from sphflume.case.wavemakers import NoWavemaker
 from sphflume.geometry.lattice import Lattice, build_lattice
 from sphflume.geometry.profile import FlumeProfile, make_profile
 from sphflume.wavemaker.paddle_setup import (

@@ -8,12 +8,8 @@ import numpy as np
 
 from sphflume.analysis.spectral_split import spacing_warnings
 from sphflume.case import limits
-from sphflume.case.schema import (
-    IRREGULAR_WAVEMAKERS,
-    Case,
-    NoWavemaker,
-    WaveAnalysis,
-)
+from sphflume.case.schema import Case, WaveAnalysis
+from sphflume.case.wavemakers import IRREGULAR_WAVEMAKERS, NoWavemaker
 from sphflume.geometry.profile import FlumeProfile
 from sphflume.wavemaker.theory import piston_height_to_stroke, wavelength, wavenumber
 

@@ -18,7 +18,8 @@ from sphflume.analysis.reflection import (
 from sphflume.analysis.sea_overtopping import sea_overtopping_block
 from sphflume.build.setup import Setup
 from sphflume.build.waves import OFFSHORE_GAUGE, incident_array, wave_numbers
-from sphflume.case.schema import IRREGULAR_WAVEMAKERS, BeachStructureShape
+from sphflume.case.schema import BeachStructureShape
+from sphflume.case.wavemakers import IRREGULAR_WAVEMAKERS
 from sphflume.output.series import CsvSeries
 from sphflume.probes.gauges import PressureProbes, WaveGauges
 from sphflume.probes.overtopping import (
@@ -30,7 +31,7 @@ from sphflume.probes.overtopping import (
     wave_starts,
 )
 from sphflume.sph.kernels import support_radius
-from sphflume.wavemaker.theory import AbsorbingPiston
+from sphflume.wavemaker.absorption import AbsorbingPiston
 
 
 class Recorder:

@@ -15,15 +15,11 @@ from sphflume.runtime.threads import (
     CHUNK_PARTICLES,
     scheduled,
 )
+from sphflume.sph.cells import cell_order, make_cell_grid
 from sphflume.sph.kernels import support_radius
-from sphflume.sph.neighbours import FollowingPointList, VerletList, cell_order, make_cell_grid
-from sphflume.sph.rates import (
-    Particles,
-    Physics,
-    allocate_rates,
-    evaluate_rates,
-    filter_density,
-)
+from sphflume.sph.neighbours import FollowingPointList, VerletList
+from sphflume.sph.rates import evaluate_rates, filter_density
+from sphflume.sph.state import Particles, Physics, allocate_rates
 from sphflume.time_stepping.integrators import INTEGRATORS
 from sphflume.time_stepping.timestep import stable_timestep
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.case.schema import NoWavemaker
+from sphflume.case.wavemakers import NoWavemaker
 from sphflume.geometry.lattice import FLUID, PADDLE, RETIRED, WALL
 
 KIND_NAMES = {FLUID: "fluid", WALL: "wall", PADDLE: "paddle", RETIRED: "retired"}

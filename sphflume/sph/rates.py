@@ -1,4 +1,6 @@
-"""The assembled neighbour loops: strain rate, momentum and continuity rates, density filters.
+"""The assembled neighbour loops: strain rate, momentum and continuity rates, density filters
+(the passes that set densities are :mod:`sphflume.sph.density_passes`; the types the passes
+share, :mod:`sphflume.sph.state`).
 
 Every loop gathers over a CSR neighbour list (each particle sums its own neighbours in a fixed
 order), so results do not depend on the thread count. Which physics runs is decided by the term
@@ -15,12 +17,12 @@ unsigned integers, which spares every gather numba's negative-index wrap-around.
 from __future__ import annotations
 
 import math
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
 
-from sphflume.geometry.lattice import FLUID, PADDLE, WALL
+from sphflume.geometry.lattice import FLUID
 from sphflume.physics.density import density_diffusion, diffuses
 from sphflume.physics.eos import pressure_and_sound_speed
 from sphflume.physics.viscosity import (
@@ -41,63 +43,23 @@ from sphflume.physics.walls import (
     wall_reach2,
 )
 from sphflume.runtime.threads import CHUNK_BLOCKS, scheduled
-from sphflume.sph.kernels import kernel_gradient_factor, kernel_value, support_radius
+
+# registers the Shepard, MLS and mirror implementations of particle_pass before the driver compiles
+from sphflume.sph import density_passes  # noqa: F401
+from sphflume.sph.kernels import kernel_gradient_factor, support_radius
+from sphflume.sph.state import (
+    EquationOfStatePass,
+    MirrorPass,
+    MLSPass,
+    Particles,
+    Physics,
+    Rates,
+    RatesPass,
+    ShepardPass,
+    StrainRatePass,
+    particle_pass,
+)
 from sphflume.sph.terms import FAST_MATH, fast_role
-
-
-class Physics(NamedTuple):
-    """The terms of a scene (each a NamedTuple whose type selects its code) and gravity."""
-
-    kernel: Any
-    eos: Any
-    viscosity: Any
-    turbulence: Any
-    walls: Any
-    diffusion: Any
-    h: float
-    eta2: float
-    gx: float
-    gz: float
-
-
-class Particles(NamedTuple):
-    """Particle arrays (structure of arrays). Wall normals are zero for fluid particles."""
-
-    x: np.ndarray
-    z: np.ndarray
-    u: np.ndarray
-    w: np.ndarray
-    rho: np.ndarray
-    m: np.ndarray
-    kind: np.ndarray
-    nx: np.ndarray
-    nz: np.ndarray
-
-
-class Rates(NamedTuple):
-    """Time derivatives, the per-particle numbers the timestep needs (p, c, mu_max), the SPS
-    stress tau/rho (txx, txz, tzz) that the rates use and the one the rates pass found for the
-    next evaluation (txx_next, ...), the Shepard density, the per-particle factors of the
-    pair loops (p_rho2 = P/rho^2, inv_rho = 1/rho), and ``packed``: what the rates pass reads
-    of a neighbour, a row per particle (:data:`PACKED_COLUMNS`)."""
-
-    ax: np.ndarray
-    az: np.ndarray
-    drho: np.ndarray
-    p: np.ndarray
-    c: np.ndarray
-    mu_max: np.ndarray
-    txx: np.ndarray
-    txz: np.ndarray
-    tzz: np.ndarray
-    rho_filtered: np.ndarray
-    p_rho2: np.ndarray
-    inv_rho: np.ndarray
-    txx_next: np.ndarray
-    txz_next: np.ndarray
-    tzz_next: np.ndarray
-    packed: np.ndarray
-
 
 # Columns of ``Rates.packed``, which the equation-of-state pass fills: the rates pass gathers
 # a neighbour's numbers from one row, a cache line or two, rather than from ten arrays, ten
@@ -107,13 +69,6 @@ class Rates(NamedTuple):
     PACKED_X, PACKED_Z, PACKED_U, PACKED_W, PACKED_MASS, PACKED_P_RHO2, PACKED_RHO,
     PACKED_SOUND, PACKED_INV_RHO, PACKED_FLUID,
 ) = range(10)  # fmt: skip
-PACKED_COLUMNS = 10
-
-
-def allocate_rates(n: int) -> Rates:
-    arrays = {name: np.zeros(n) for name in Rates._fields}
-    arrays["packed"] = np.zeros((n, PACKED_COLUMNS))
-    return Rates(**arrays)
 
 
 @fast_role
@@ -146,47 +101,6 @@ def _register_sps() -> None:
 
 
 _register_sps()
-
-
-class EquationOfStatePass(NamedTuple):
-    """Pressure, sound speed, P/rho^2 and 1/rho of every particle from its density; and the
-    particle's row of ``rates.packed``."""
-
-
-class StrainRatePass(NamedTuple):
-    """SPS stress tau/rho of the present state, for a fresh evaluation (runs only when the
-    scene has SPS turbulence)."""
-
-
-class RatesPass(NamedTuple):
-    """Momentum and continuity rates; with SPS also the stress for the next evaluation."""
-
-
-class ShepardPass(NamedTuple):
-    """Shepard-filtered density into ``rates.rho_filtered``."""
-
-
-class MLSPass(NamedTuple):
-    """Moving-least-squares (first-order) filtered density into ``rates.rho_filtered``."""
-
-
-class MirrorPass(NamedTuple):
-    """Modified dynamic walls' densities from the fluid at their ghost nodes, into
-    ``particles.rho`` (runs only when the scene has such walls)."""
-
-
-@fast_role
-def particle_pass(pass_, physics, particles, start, index, rates, first, last):
-    """Do one pass's work for particles first <= i < last (the serial kernel under the parallel
-    driver).
-
-    The neighbour list may hold pairs farther apart than the kernel support (a list built with a
-    skin, see :class:`sphflume.sph.neighbours.VerletList`): every pair loop skips them by the one
-    test r_ij^2 < (2h)^2, so the sums are those of a list of radius 2h exactly.
-
-    Each implementation takes its arrays out of the tuples once, before its loop over particles:
-    a take is an atomic reference count shared by all threads, too dear to pay per particle.
-    """
 
 
 @particle_pass.implements(EquationOfStatePass)
@@ -273,6 +187,8 @@ def _strain_rate_stress(pass_, physics, particles, start, index, rates, first, l
 # Rows of the rates pass's pair buffer: what the gather of a particle's neighbours leaves for the
 # pair arithmetic, which then reads contiguous memory and runs in SIMD lanes.
 DX, DZ, DU, DW, MASS, P_RHO2, RHO, SOUND, INV_RHO, FLUID_J, TXX, TXZ, TZZ, MU = range(14)
+
+
 PAIR_ROWS = 14
 
 
@@ -446,189 +362,6 @@ def _momentum_continuity(pass_, physics, particles, start, index, rates, first, 
             txx_next[i] = txx_i
             txz_next[i] = txz_i
             tzz_next[i] = tzz_i
-
-
-@particle_pass.implements(ShepardPass)
-def _shepard_density(pass_, physics, particles, start, index, rates, first, last):
-    """Shepard filter of fluid densities: rho_i = sum_j m_j W_ij / sum_j (m_j/rho_j) W_ij over
-    the fluid particles j, i included.
-
-    Wall particles, dynamic ones too, are left out of the sums and their densities to
-    continuity. Under waves a dynamic wall's particles are denser than the fluid beside them
-    (about 1 kg/m^3 at the Saville flume's bed); averaged into the fluid at every filtering,
-    that excess spread up through the water column and swelled it, 5-14 % in deep water over
-    100 s (docs/validation/water_swelling.md); with the fluid alone in the sums it keeps its
-    packing within 1 %, as with delta-SPH."""
-    x = particles.x
-    z = particles.z
-    rho = particles.rho
-    m = particles.m
-    kind = particles.kind
-    rho_filtered = rates.rho_filtered
-    r_max = support_radius(physics.kernel)
-    r2_max = r_max * r_max
-    w0 = kernel_value(physics.kernel, 0.0)
-    for i in range(first, last):
-        if kind[i] != FLUID:
-            rho_filtered[i] = rho[i]
-            continue
-        mass = m[i] * w0
-        volume = m[i] / rho[i] * w0
-        for k in range(start[i], start[i + 1]):
-            j = np.uint64(index[k])
-            dx, dz = x[i] - x[j], z[i] - z[j]
-            r2 = dx * dx + dz * dz
-            if r2 >= r2_max or kind[j] != FLUID:
-                continue
-            wij = kernel_value(physics.kernel, math.sqrt(r2))
-            mass += m[j] * wij
-            volume += m[j] / rho[j] * wij
-        rho_filtered[i] = mass / volume
-
-
-# Below this det(A) / A_00^3 (A the MLS moment matrix, offsets in units of h) a particle's
-# neighbours are too nearly on a line to fit a plane through (a jet one particle thick, a lone
-# droplet: 0 for a straight row); it falls back to the Shepard weight. On a square lattice it
-# is 0.07-0.15 inside the fluid (Wendland C2 at h = 1.3-2 dx, cubic spline, quadratic), half
-# that on a flat surface and 0.015-0.03 at a corner.
-MLS_SINGULAR = 1e-3
-
-
-@njit(cache=True, inline="always")
-def _plane_moments(kernel, x, z, rho, m, kind, index, first, last, x0, z0, inv_h, r2_max):
-    """The moments of :func:`_linear_fit` about (x0, z0) over the fluid particles j of
-    ``index[first:last]`` within the support: A = sum_j (m_j/rho_j) W (1, s)(1, s)^T and
-    (m0, m1, m2) = sum_j m_j W (1, s), s = (r0 - r_j) / h; and the least and the largest of
-    their densities."""
-    a00 = a01 = a02 = a11 = a12 = a22 = 0.0
-    m0 = m1 = m2 = 0.0
-    lowest, highest = np.inf, -np.inf
-    for k in range(first, last):
-        j = np.uint64(index[k])
-        dx, dz = x0 - x[j], z0 - z[j]
-        r2 = dx * dx + dz * dz
-        if r2 >= r2_max or kind[j] != FLUID:
-            continue
-        wij = kernel_value(kernel, math.sqrt(r2))
-        sx, sz = dx * inv_h, dz * inv_h
-        vw = m[j] / rho[j] * wij
-        mw = m[j] * wij
-        a00 += vw
-        a01 += vw * sx
-        a02 += vw * sz
-        a11 += vw * sx * sx
-        a12 += vw * sx * sz
-        a22 += vw * sz * sz
-        m0 += mw
-        m1 += mw * sx
-        m2 += mw * sz
-        lowest = min(lowest, rho[j])
-        highest = max(highest, rho[j])
-    return a00, a01, a02, a11, a12, a22, m0, m1, m2, lowest, highest
-
-
-@njit(cache=True, inline="always")
-def _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2):
-    """(b0, b1, b2) of the weighted least-squares plane rho = b0 + b1 s_x + b2 s_z through the
-    neighbours' densities: A b = (m0, m1, m2) with the symmetric moment matrix A = (a..) (see
-    :func:`_mls_density`). Where A is near singular (:data:`MLS_SINGULAR`), the Shepard value
-    b0 = m0 / a00 and no slope."""
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    if det <= MLS_SINGULAR * a00 * a00 * a00:
-        return m0 / a00, 0.0, 0.0
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    b0 = (c00 * m0 + c01 * m1 + c02 * m2) / det
-    b1 = (c01 * m0 + c11 * m1 + c12 * m2) / det
-    b2 = (c02 * m0 + c12 * m1 + c22 * m2) / det
-    return b0, b1, b2
-
-
-@particle_pass.implements(MLSPass)
-def _mls_density(pass_, physics, particles, start, index, rates, first, last):
-    """MLS filter of fluid densities (Dilts 1999; Colagrossi & Landrini 2003, SPHysics's other
-    filter): rho_i = sum_j m_j W_ij^MLS with W_ij^MLS = (b0 + b1 x_ij + b2 z_ij) W_ij and
-    A b = (1, 0, 0), A = sum_j (m_j/rho_j) W_ij (1, x_ij, z_ij)(1, x_ij, z_ij)^T over the fluid
-    particles j, i included (walls left out, as in the Shepard filter). It reproduces a
-    density linear in x and z exactly, also where the kernel is cut by the free surface or a
-    wall, so that it leaves the hydrostatic density of still water alone; the Shepard filter,
-    exact for a uniform density only, raises a surface particle's density to its neighbours'
-    mean below it, and the pressure that gives lifts the surface a little at each filtering
-    (docs/validation/still_water_level.md)."""
-    x = particles.x
-    z = particles.z
-    rho = particles.rho
-    m = particles.m
-    kind = particles.kind
-    rho_filtered = rates.rho_filtered
-    r_max = support_radius(physics.kernel)
-    r2_max = r_max * r_max
-    inv_h = 1.0 / physics.h
-    w0 = kernel_value(physics.kernel, 0.0)
-    for i in range(first, last):
-        if kind[i] != FLUID:
-            rho_filtered[i] = rho[i]
-            continue
-        a00, a01, a02, a11, a12, a22, m0, m1, m2, _, _ = _plane_moments(
-            physics.kernel, x, z, rho, m, kind, index, start[i], start[i + 1], x[i], z[i],
-            inv_h, r2_max,
-        )  # fmt: skip
-        a00 += m[i] / rho[i] * w0  # i itself, at no offset
-        m0 += m[i] * w0
-        rho_filtered[i] = _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2)[0]
-
-
-# How far beyond the ghost node's value a wall's density may be continued, in units of the
-# spread of the densities it was fitted to. The spread of a hydrostatic profile over the
-# ghost's support is its slope times the support's height, which the continuation over twice
-# a wall particle's depth never exceeds by half. Unbounded, the continuation over up to 7 dx
-# gave walls at a structure's face and crest 1.37 rho0 (Saville configuration 1, dx 0.1 m;
-# likely a plane barely determined across a sheet of water a few particles thick).
-MIRROR_REACH = 2.0
-
-
-@particle_pass.implements(MirrorPass)
-def _mirrored_density(pass_, physics, particles, start, index, rates, first, last):
-    """Modified dynamic walls (English et al. 2022): the density of each wall particle b from
-    the fluid near its ghost node g = r_b + (nx_b, nz_b) (``start, index``: the ghost list,
-    :class:`sphflume.sph.neighbours.FollowingPointList`). The fluid's density is fitted about
-    g by the first-order MLS plane of :func:`_mls_density` (exact for the hydrostatic
-    profile, also where the kernel is cut by the free surface) and continued to b along the
-    plane's slope: rho_b = rho_g + (r_b - r_g) . grad rho. English et al. correct the kernel
-    sums with its gradients instead; both reproduce a linear density. A ghost node with no
-    fluid (a dry wall), or a density below rho0, gives rho0; rho_g is kept within the
-    densities it was fitted to, and rho_b within :data:`MIRROR_REACH` times their spread of
-    it."""
-    x = particles.x
-    z = particles.z
-    rho = particles.rho
-    m = particles.m
-    kind = particles.kind
-    nx = particles.nx
-    nz = particles.nz
-    r_max = support_radius(physics.kernel)
-    r2_max = r_max * r_max
-    inv_h = 1.0 / physics.h
-    rho0 = physics.walls.rho0
-    for i in range(first, last):
-        if kind[i] != WALL and kind[i] != PADDLE:
-            continue
-        a00, a01, a02, a11, a12, a22, m0, m1, m2, lowest, highest = _plane_moments(
-            physics.kernel, x, z, rho, m, kind, index, start[i], start[i + 1], x[i] + nx[i],
-            z[i] + nz[i], inv_h, r2_max,
-        )  # fmt: skip
-        if a00 == 0.0:
-            rho[i] = rho0
-            continue
-        rho_g, slope_x, slope_z = _linear_fit(a00, a01, a02, a11, a12, a22, m0, m1, m2)
-        rho_g = min(max(rho_g, lowest), highest)
-        # the plane's offsets are r_g - r_j in units of h: r_g - r_b = (nx, nz)
-        rho_b = rho_g + (slope_x * nx[i] + slope_z * nz[i]) * inv_h
-        rho[i] = max(rho0, min(rho_b, rho_g + MIRROR_REACH * (highest - lowest)))
 
 
 # Particles per task of the parallel driver: enough to amortise a task's taking its arrays out of

@@ -26,7 +26,7 @@ import numpy as np
 from sphflume.build.model import make_model
 from sphflume.build.setup import Setup
 from sphflume.simulation.model import Model
-from sphflume.sph.rates import Particles
+from sphflume.sph.state import Particles
 
 FLUID = 0
 

@@ -9,8 +9,10 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.case.schema import Case, NoWavemaker, SeriesPistonWavemaker
+from sphflume.case.schema import Case
+from sphflume.case.wavemakers import NoWavemaker, SeriesPistonWavemaker
 from sphflume.geometry.profile import FlumeProfile
+from sphflume.wavemaker.motions import FlexiblePistonMotion, NoMotion, make_motion
 from sphflume.wavemaker.sea_state import (
     SeaComponents,
     SpectrumPistonMotion,
@@ -19,7 +21,6 @@ from sphflume.wavemaker.sea_state import (
     sea_components,
     series_components,
 )
-from sphflume.wavemaker.theory import FlexiblePistonMotion, NoMotion, make_motion
 
 
 def case_motion(case: Case, profile: FlumeProfile) -> Any:

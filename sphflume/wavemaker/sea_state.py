@@ -26,13 +26,8 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from sphflume.wavemaker.theory import (
-    G,
-    _like_z,
-    _scalar_ramp,
-    piston_height_to_stroke,
-    wavenumber,
-)
+from sphflume.wavemaker.motions import scalar_ramp
+from sphflume.wavemaker.theory import G, like_z, piston_height_to_stroke, wavenumber
 
 __all__ = [
     "SeaComponents",
@@ -304,13 +299,13 @@ class SpectrumPistonMotion:
         )
 
     def displacement(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
-        r, _ = _scalar_ramp(t, self.ramp_time)
-        return _like_z(np.float64(r * self._sums(t)[0]), z)
+        r, _ = scalar_ramp(t, self.ramp_time)
+        return like_z(np.float64(r * self._sums(t)[0]), z)
 
     def velocity(self, t: float, z: ArrayLike) -> NDArray[np.float64] | float:
-        r, r_dot = _scalar_ramp(t, self.ramp_time)
+        r, r_dot = scalar_ramp(t, self.ramp_time)
         value, rate, _ = self._sums(t)
-        return _like_z(np.float64(r_dot * value + r * rate), z)
+        return like_z(np.float64(r_dot * value + r * rate), z)
 
     @cached_property
     def excursion(self) -> float:
@@ -332,7 +327,7 @@ class SpectrumPistonMotion:
 
     def elevation(self, t: float, gain: float) -> float:
         """The target sea at the paddle (each component's own transfer: ``gain`` is not used)."""
-        r, _ = _scalar_ramp(t, self.ramp_time)
+        r, _ = scalar_ramp(t, self.ramp_time)
         return r * self._sums(t)[2]
 
     def elevation_ahead(self, t: float, distance: float) -> float:
@@ -343,6 +338,6 @@ class SpectrumPistonMotion:
         peak's celerity) it read the short components, which travel slower, as waves to
         absorb, and its correction drove them harder than their target."""
         c = self.components
-        r, _ = _scalar_ramp(t - distance / self._peak_celerity, self.ramp_time)
+        r, _ = scalar_ramp(t - distance / self._peak_celerity, self.ramp_time)
         angles = c.omega * t + c.phase - self._wavenumber * distance
         return r * float(np.cos(angles) @ c.amplitude)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sphflume.sph.rates import Particles, Rates, allocate_rates
+from sphflume.sph.state import Particles, Rates, allocate_rates
 from sphflume.time_stepping.integrators import (
     INTEGRATORS,
     half_step,

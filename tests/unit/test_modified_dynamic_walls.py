@@ -10,8 +10,10 @@ from sphflume.build.model import make_model
 from sphflume.build.setup import build_setup
 from sphflume.case.io import validate_case
 from sphflume.geometry.lattice import FLUID, PADDLE, WALL
-from sphflume.sph.neighbours import build_point_neighbour_list, make_cell_grid
-from sphflume.sph.rates import MirrorPass, run_pass
+from sphflume.sph.cells import make_cell_grid
+from sphflume.sph.neighbours import build_point_neighbour_list
+from sphflume.sph.rates import run_pass
+from sphflume.sph.state import MirrorPass
 from sphflume.studies.standing_wave import tank_case
 
 DX, DEPTH, LENGTH = 0.05, 0.5, 1.5

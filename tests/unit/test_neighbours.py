@@ -12,14 +12,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sphflume.sph.neighbours import (
-    CellGrid,
-    SearchScratch,
-    build_neighbour_list,
-    cell_indices,
-    cell_order,
-    make_cell_grid,
-)
+from sphflume.sph.cells import CellGrid, cell_indices, cell_order, make_cell_grid
+from sphflume.sph.neighbours import SearchScratch, build_neighbour_list
 from tests import naive
 
 REPO_ROOT = Path(__file__).resolve().parents[2]

@@ -25,17 +25,11 @@ from sphflume.physics import density as density_terms
 from sphflume.physics import viscosity as viscosity_terms
 from sphflume.physics import walls as wall_terms
 from sphflume.physics.eos import make_tait_eos
+from sphflume.sph.cells import make_cell_grid
 from sphflume.sph.kernels import make_kernel
-from sphflume.sph.neighbours import build_neighbour_list, make_cell_grid
-from sphflume.sph.rates import (
-    Particles,
-    Physics,
-    Rates,
-    allocate_rates,
-    evaluate_rates,
-    mls_filter,
-    shepard_filter,
-)
+from sphflume.sph.neighbours import build_neighbour_list
+from sphflume.sph.rates import evaluate_rates, mls_filter, shepard_filter
+from sphflume.sph.state import Particles, Physics, Rates, allocate_rates
 from tests import naive
 
 DX = 0.01  # particle spacing [m]

@@ -125,7 +125,7 @@ def test_the_sea_ahead_of_the_paddle_has_each_component_k_x_behind() -> None:
 
 
 def _sea_absorber(reading):
-    from sphflume.wavemaker.theory import AbsorbingPiston
+    from sphflume.wavemaker.absorption import AbsorbingPiston
 
     c = sea_components(HM0, TP, GAMMA, (0.5, 3.0), 200, 6)
     paddle = SpectrumPistonMotion(c, depth=DEPTH, ramp_time=TP, period=TP)

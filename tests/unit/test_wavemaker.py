@@ -9,17 +9,19 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sphflume.wavemaker.theory import (
+from sphflume.wavemaker.motions import (
     FlexiblePistonMotion,
     NoMotion,
     PistonMotion,
-    _scalar_ramp,
-    flexible_displacement_amplitude,
-    flexible_displacement_profile,
     make_motion,
-    piston_height_to_stroke,
     ramp,
     ramp_rate,
+    scalar_ramp,
+)
+from sphflume.wavemaker.theory import (
+    flexible_displacement_amplitude,
+    flexible_displacement_profile,
+    piston_height_to_stroke,
     stroke_for_wave_height,
     wavelength,
     wavenumber,
@@ -179,7 +181,7 @@ def test_scalar_ramp_gives_ramp_and_ramp_rate_bit_for_bit(ramp_time: float) -> N
     # the paddle is placed with the scalar path; a run must not depend on which path it took
     times = np.concatenate([np.linspace(-1.0, 12.0, 4001), [0.0, ramp_time]])
     for t in map(float, times):
-        assert _scalar_ramp(t, ramp_time) == (ramp(t, ramp_time), ramp_rate(t, ramp_time))
+        assert scalar_ramp(t, ramp_time) == (ramp(t, ramp_time), ramp_rate(t, ramp_time))
 
 
 def test_zero_ramp_time_is_a_step() -> None:
@@ -352,7 +354,7 @@ def test_make_motion_errors(kind: str, kwargs: dict, message: str) -> None:
 # a finite train, and the absorbing piston
 # --------------------------------------------------------------------------------------------
 def test_a_train_stops_smoothly_at_its_end() -> None:
-    from sphflume.wavemaker.theory import PistonMotion
+    from sphflume.wavemaker.motions import PistonMotion
 
     endless = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2)
     train = PistonMotion(stroke=0.2, period=1.2, ramp_time=1.2, stop_time=6.0)
@@ -368,7 +370,8 @@ def test_a_train_stops_smoothly_at_its_end() -> None:
 
 
 def _absorber(measure, gain=2.0, celerity=1.5, offset=0.15, drift_time=1e9):
-    from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion
+    from sphflume.wavemaker.absorption import AbsorbingPiston
+    from sphflume.wavemaker.motions import PistonMotion
 
     target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
     return AbsorbingPiston(target, gain, celerity, offset, 0.0, measure, drift_time)
@@ -494,7 +497,8 @@ def _second_order(stop_time: float = math.inf):
 
 
 def test_second_order_piston_adds_the_harmonic_squared_envelope_and_exact_velocity() -> None:
-    from sphflume.wavemaker.theory import SecondOrderPistonMotion, second_order_displacement
+    from sphflume.wavemaker.motions import SecondOrderPistonMotion
+    from sphflume.wavemaker.theory import second_order_displacement
 
     motion = _second_order()
     assert isinstance(motion, SecondOrderPistonMotion)
@@ -535,7 +539,7 @@ def test_first_order_is_the_same_motion_as_before_and_flexible_has_no_second_ord
 
 
 def test_a_second_order_absorber_takes_the_bound_harmonic_as_part_of_its_target() -> None:
-    from sphflume.wavemaker.theory import AbsorbingPiston
+    from sphflume.wavemaker.absorption import AbsorbingPiston
 
     motion = _second_order()
     gain = 2 * math.pi / 1.951 / (0.08 / motion.stroke)
@@ -563,7 +567,8 @@ def test_a_second_order_absorber_takes_the_bound_harmonic_as_part_of_its_target(
 def test_the_absorbers_offset_is_held_at_the_end_of_its_stroke() -> None:
     """A laboratory paddle's stroke is limited: a long excess moves the offset to the limit
     and holds it there (the bed behind the paddle reaches no further)."""
-    from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion
+    from sphflume.wavemaker.absorption import AbsorbingPiston
+    from sphflume.wavemaker.motions import PistonMotion
 
     target = PistonMotion(stroke=0.1, period=1.2, ramp_time=1.2)
     absorber = AbsorbingPiston(target, 2.0, 1.5, 0.15, 0.0, lambda p, x0: 0.5, 1e9, 0.05)
@@ -579,7 +584,7 @@ def test_the_lag_filter_delays_the_excess_by_k_s_at_the_wave_frequency_keeping_i
     """The gauge stands s in front of the face: an incoming wave reaches it k s earlier. The
     absorber's low pass with tan(k s)/omega as time constant delays a sinusoidal excess by
     that phase and, with its gain restored, keeps its amplitude."""
-    from sphflume.build.paddle import gauge_lag_time
+    from sphflume.wavemaker.absorption import gauge_lag_time
 
     period, wavelength, s = 1.2, 1.94, 0.1
     omega = 2 * math.pi / period
@@ -600,8 +605,13 @@ def test_with_its_lead_taken_back_the_correction_is_in_phase_with_the_ideal_one(
     """An incoming excess A sin(omega t) at the face (no gauge distance): the ideal paddle
     offset is -G times its integral. The slow part's tracker and the drift term put the
     correction ahead by slow_filters_lead; the lag filter, given that lead, takes it back."""
-    from sphflume.build.paddle import ABSORPTION_DRIFT_PERIODS, gauge_lag_time
-    from sphflume.wavemaker.theory import AbsorbingPiston, PistonMotion, slow_filters_lead
+    from sphflume.wavemaker.absorption import (
+        ABSORPTION_DRIFT_PERIODS,
+        AbsorbingPiston,
+        gauge_lag_time,
+        slow_filters_lead,
+    )
+    from sphflume.wavemaker.motions import PistonMotion
 
     period, gain, amplitude = 1.2, 2.0, 0.01
     omega = 2 * math.pi / period
