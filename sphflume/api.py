@@ -56,7 +56,7 @@ def run(
     """Run a case to its duration, writing outputs into ``out_dir``; returns the results.
 
     ``resume=True`` continues the run whose checkpoint is in ``out_dir`` (see
-    :func:`sphflume.simulation.run_setup`); ``overwrite=True`` replaces an earlier run there.
+    :func:`sphflume.simulation.loop.run_setup`); ``overwrite=True`` replaces an earlier run there.
     """
     from rich.console import Console
 

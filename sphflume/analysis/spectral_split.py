@@ -5,7 +5,7 @@ incident wave and a reflected one: at gauge p, :math:`B_p = Z_I e^{-i k x_p} + Z
 (positions from the array's first gauge, ``k`` from linear dispersion at the array's depth).
 With two gauges the fit is exact (Goda & Suzuki 1976), with three it is Mansard & Funke's
 (1980) least squares, with more the same least squares. Each Welch segment
-(:func:`sphflume.diagnostics.spectral.welch_segments`) is split, and the incident and reflected
+(:func:`sphflume.analysis.spectral.welch_segments`) is split, and the incident and reflected
 densities are the averages of their segments' periodograms.
 
 The fit fails where every gauge pair's spacing is near a multiple of half the wavelength

@@ -4,7 +4,7 @@ gauges over a window, and the incident and reflected seas of an array.
 Each ``[[wave_analysis]]`` entry gets, per gauge, zero up-crossing statistics (H1/3, T1/3,
 Hmax, Tm, the number of waves) and spectral ones (Hm0, Tp, Tm-1,0, Tm0,1, Tm0,2) over a band
 around the target's peak; with two or more gauges the split of the incident and reflected
-spectra at the first gauge (:mod:`sphflume.diagnostics.spectral_split`).
+spectra at the first gauge (:mod:`sphflume.analysis.spectral_split`).
 """
 
 from __future__ import annotations

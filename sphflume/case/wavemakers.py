@@ -109,7 +109,7 @@ class _IrregularSea(Section):
 
 
 class SpectrumPistonWavemaker(_IrregularSea):
-    """A piston making an irregular sea from a JONSWAP spectrum (sphflume.sea_state)."""
+    """A piston making an irregular sea from a JONSWAP spectrum (sphflume.wavemaker.sea_state)."""
 
     kind: Literal["piston_spectrum"]
     spectrum: Literal["jonswap"] = Field(
@@ -130,7 +130,7 @@ class SpectrumPistonWavemaker(_IrregularSea):
 
 
 class SeriesPistonWavemaker(_IrregularSea):
-    """A piston replaying a laboratory's signal from a CSV file (sphflume.sea_state)."""
+    """A piston replaying a laboratory's signal from a CSV file (sphflume.wavemaker.sea_state)."""
 
     kind: Literal["piston_series"]
     file: str = Field(

@@ -1,7 +1,7 @@
 """Initial particle layouts: a square fluid lattice below still water, wall particles on the solids.
 
 Kinds: 0 = fluid, 1 = fixed wall, 2 = paddle (moving wall); a run adds 3 = retired, a fluid
-particle that left the domain (see :meth:`sphflume.simulation.Model.reorder`).
+particle that left the domain (see :meth:`sphflume.simulation.model.Model.reorder`).
 """
 
 from __future__ import annotations

@@ -1,1 +1,2 @@
-"""physics"""
+"""The physics terms: equation of state, viscosity and turbulence, density treatments and wall
+models."""

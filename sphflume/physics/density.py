@@ -1,5 +1,5 @@
 """Density treatments: delta-SPH diffusion in the continuity equation (the Shepard filter is a
-separate periodic pass in :mod:`sphflume.sph.rates`)."""
+separate periodic pass in :mod:`sphflume.sph.density_passes`)."""
 
 from __future__ import annotations
 

@@ -62,7 +62,7 @@ class ModifiedDynamicWalls(NamedTuple):
     density is not integrated: at each force evaluation it is the density of the fluid at its
     ghost node (the wall particle mirrored through the solid surface into the water),
     interpolated to first order, continued back across the surface along the fluid's density
-    gradient (:class:`sphflume.sph.rates.MirrorPass`). A wall then presses on the water with
+    gradient (:class:`sphflume.sph.state.MirrorPass`). A wall then presses on the water with
     the pressure the water has beside it, rather than with what continuity has accumulated in
     the wall; the dynamic walls' water stands off them and runs up and down them as if the
     tank were shorter (README, "It is the end walls").

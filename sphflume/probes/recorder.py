@@ -16,6 +16,7 @@ from sphflume.analysis.reflection import (
     split_regular,
 )
 from sphflume.analysis.sea_overtopping import sea_overtopping_block
+from sphflume.analysis.wave_analysis import wave_analysis_block
 from sphflume.build.setup import Setup
 from sphflume.build.waves import OFFSHORE_GAUGE, incident_array, wave_numbers
 from sphflume.case.schema import BeachStructureShape
@@ -31,14 +32,19 @@ from sphflume.probes.overtopping import (
     wave_starts,
 )
 from sphflume.sph.kernels import support_radius
+from sphflume.time_stepping.schedule import Every
 from sphflume.wavemaker.absorption import AbsorbingPiston
 
 
 class Recorder:
-    """Samples every probe of a case at the probe times and keeps their CSV series."""
+    """Samples every probe of a case at the probe times and keeps their CSV series (a
+    :class:`~sphflume.output.writers.Writer` of the run)."""
+
+    name = "recorder"  # a checkpoint's group of its state
 
     def __init__(self, setup: Setup, out_dir: Path, kernel: Any, ids, x, kind, motion=None):
         case, profile = setup.case, setup.profile
+        self.schedule = Every(case.output.probe_interval)
         support = support_radius(kernel)
         self.setup = setup
         self.gauges = self.gauge_series = None
@@ -97,6 +103,23 @@ class Recorder:
         ones: seaward of the line, and not a crossing."""
         if self.line is not None:
             self.line.landward[ids] = False
+
+    def start(self, run: Any) -> None:
+        """The first row of every series, at t = 0 (the files exist from the start)."""
+        self.write(run)
+
+    def write(self, run: Any) -> None:
+        """Sample the running simulation's state (:meth:`sample`)."""
+        p = run.model.particles
+        self.sample(run.t, run.model.ids, p.x, p.z, p.kind, p.m, p.rho, run.pressures())
+
+    def summary_items(self, run: Any) -> dict[str, Any]:
+        """The overtopping statistics, the wave analysis and what each series holds."""
+        return {
+            "overtopping": self.summary(),
+            "wave_analysis": wave_analysis_block(self.setup, self.gauge_series),
+            "series": self.series_block(),
+        }
 
     def sample(self, t: float, ids, x, z, kind, m, rho, pressure) -> None:
         volume = m / rho
@@ -198,7 +221,7 @@ def gauge_columns(
     gauges: CsvSeries | None, array: tuple[str, ...] = ()
 ) -> tuple[np.ndarray | None, tuple[np.ndarray, np.ndarray] | None]:
     """The ``toe`` gauge's elevation and the ``offshore`` gauge's (t, elevation), where the
-    case has them; with ``array`` (:func:`~sphflume.build.incident_array`, the offshore gauge
+    case has them; with ``array`` (:func:`~sphflume.build.waves.incident_array`, the offshore gauge
     first) the elevation is that of every gauge of the array, a row each."""
     if gauges is None:
         return None, None

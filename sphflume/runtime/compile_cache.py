@@ -103,7 +103,7 @@ def compiling_refused(dispatcher) -> Iterator[None]:
     (compiled) differed from its reruns (loaded) by round-off, which grows over a long run, and
     a killed first run did not resume bit for bit. Loading the code again in the process that
     compiled it does not help (its symbols are taken). So the caller compiles in a child
-    process (:func:`sphflume.simulation.warm_up`) and every run loads the cached code. The
+    process (:func:`sphflume.simulation.warm_up.warm_up`) and every run loads the cached code. The
     check reaches into numba's dispatcher and cache; where it cannot tell, it compiles here as
     before.
     """

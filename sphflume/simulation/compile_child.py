@@ -1,7 +1,9 @@
-"""``python -m sphflume.compile_child``: compile a case's kernels into the cache and exit.
+"""``python -m sphflume.simulation.compile_child``: compile a case's kernels into the cache,
+then exit.
 
 The case arrives on standard input as JSON, ``{"case": <the case as data>, "source": <its
-file>}``; :func:`sphflume.compile_cache.compiling_refused` says why a run compiles in a child.
+file>}``; :func:`sphflume.runtime.compile_cache.compiling_refused` says why a run compiles in
+a child.
 """
 
 from __future__ import annotations

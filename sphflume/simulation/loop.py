@@ -17,15 +17,14 @@ import numpy as np
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
 
-from sphflume.analysis.wave_analysis import wave_analysis_block
 from sphflume.build.model import make_model
 from sphflume.build.scene import domain_box
 from sphflume.build.setup import Setup
 from sphflume.geometry.lattice import FLUID, RETIRED
-from sphflume.output.paraview_state import write_paraview_state
 from sphflume.output.progress_log import progress_log
+from sphflume.output.snapshots import SnapshotWriter
 from sphflume.output.summary import write_json
-from sphflume.output.vtu import PARTICLE_KINDS, PvdCollection
+from sphflume.output.writers import Writer
 from sphflume.probes.recorder import Recorder
 from sphflume.runtime.threads import (
     ThreadGovernor,
@@ -53,7 +52,6 @@ from sphflume.sph.rates import (
 )
 from sphflume.time_stepping.schedule import Every
 from sphflume.time_stepping.timestep import land_on
-from sphflume.version import __version__
 
 EXIT_OK, EXIT_UNSTABLE, EXIT_INTERRUPTED = 0, 3, 130
 
@@ -84,8 +82,6 @@ class Simulation:
         self.box = domain_box(setup)
         self.monitor = make_monitor(setup, self.box, self.model.motion)
         output = case.output
-        self.snapshot_times = Every(output.snapshot_interval)
-        self.probe_times = Every(output.probe_interval)
         self.checkpoint_times = Every(output.checkpoint_interval or output.snapshot_interval)
         self.checkpoint_pending = False
         self.t, self.wall_before, self.resumes, self.resumed_from = 0.0, 0.0, 0, None
@@ -99,23 +95,18 @@ class Simulation:
             model.particles.kind,
             model.motion,
         )
+        self.snapshot_writer = SnapshotWriter(setup, out_dir, self.box, overwrite=overwrite)
+        # the outputs (sphflume.output.writers.Writer), in the order of their summary.json keys;
+        # a new output is a writer added here
+        self.writers: list[Writer] = [self.snapshot_writer, self.recorder]
         if resume:
             self._resume()
         else:
-            self.snapshots = PvdCollection(out_dir, overwrite=overwrite)
-            write_paraview_state(
-                out_dir,
-                case=case.case.name,
-                version=__version__,
-                box=self.box,
-                h=setup.h,
-                kernel=case.numerics.kernel,
-                kinds=PARTICLE_KINDS,
-            )
             self.fluid_mass0 = float(model.particles.m[model.particles.kind == FLUID].sum())
             self.monitor.record_start(model)
-            self.sample()
-            self.snapshot()
+            for writer in self.writers:
+                writer.start(self)
+            self.flush()
 
     def _resume(self) -> None:
         saved = read_checkpoint(self.out_dir / CHECKPOINT)
@@ -130,10 +121,12 @@ class Simulation:
         self.t = self.resumed_from = saved.t
         self.wall_before, self.resumes = saved.wall_time_s, saved.resumes + 1
         self.fluid_mass0 = saved.fluid_mass0
-        for schedule in (self.snapshot_times, self.probe_times, self.checkpoint_times):
+        for schedule in (*(writer.schedule for writer in self.writers), self.checkpoint_times):
             schedule.due(self.t)
-        self.snapshots = PvdCollection.resume(self.out_dir, after=self.t)
-        self.recorder.resume(self.t, saved.recorder)
+        for writer in self.writers:
+            # the checkpoint keeps the series' state (its "recorder" group); the snapshots
+            # are read back from their files
+            writer.resume(self.t, saved.recorder if writer.name == "recorder" else {})
         self.monitor.restore(saved.monitor)
 
     def pressures(self) -> np.ndarray:
@@ -141,31 +134,14 @@ class Simulation:
         equation_of_state(model.physics, model.particles, model.rates)
         return model.rates.p
 
-    def snapshot(self) -> None:
-        p = self.model.particles
-        # mass and h: what ParaView's SPH interpolators need besides the density
-        smoothing = np.full(p.x.size, self.setup.h)
-        self.snapshots.add(
-            self.t,
-            p.x,
-            p.z,
-            p.u,
-            p.w,
-            self.pressures(),
-            p.rho,
-            p.kind,
-            {"mass": p.m, "smoothing_length": smoothing},
-            extra_units={"mass": "kg/m", "smoothing_length": "m"},
-        )
-        self.recorder.flush()
-
-    def sample(self) -> None:
-        p = self.model.particles
-        self.recorder.sample(self.t, self.model.ids, p.x, p.z, p.kind, p.m, p.rho, self.pressures())
+    def flush(self) -> None:
+        """Every output's files up to date (at each snapshot, checkpoint and the end)."""
+        for writer in self.writers:
+            writer.flush()
 
     def checkpoint(self, name: str, wall_time: float) -> None:
-        """The state now, with the series flushed so their files hold every row up to now."""
-        self.recorder.flush()
+        """The state now, with the outputs flushed so their files hold every row up to now."""
+        self.flush()
         model = self.model
         state = Checkpoint(
             t=self.t,
@@ -186,7 +162,7 @@ class Simulation:
         model, t = self.model, self.t
         dt = model.rates_and_timestep(t)
         self.monitor.check_timestep(dt, t, model.steps)
-        target = min(self.snapshot_times.next, self.probe_times.next, duration)
+        target = min(*(writer.schedule.next for writer in self.writers), duration)
         dt = land_on(dt, t, target)
         model.advance(t, dt)
         if model.reused_ids.size:
@@ -195,10 +171,11 @@ class Simulation:
         self.t = t = target if target - (t + dt) < 1e-9 * dt else t + dt
         if self.monitor.due(model.steps):
             self.monitor.check(model, t)
-        if self.probe_times.due(t):
-            self.sample()
-        if self.snapshot_times.due(t):
-            self.snapshot()
+        due = [writer for writer in self.writers if writer.schedule.due(t)]
+        for writer in due:
+            writer.write(self)
+        if self.snapshot_writer in due:
+            self.flush()
         if self.checkpoint_times.due(t):
             self.checkpoint_pending = True
         return dt
@@ -212,9 +189,9 @@ class Simulation:
     def after_failure(self, wall_time: float) -> None:
         """Keep the failed state for inspection: a last snapshot and its own checkpoint (the
         last good checkpoint.h5 stays, to resume from with changed settings)."""
-        last = self.snapshots.entries[-1].time if self.snapshots.entries else -math.inf
-        if self.t > last:
-            self.snapshot()
+        if self.t > self.snapshot_writer.last_time:
+            self.snapshot_writer.write(self)
+            self.flush()
         self.checkpoint(FAILED_CHECKPOINT, wall_time)
 
 
@@ -298,7 +275,7 @@ def run_setup(
         status, exit_code = "interrupted", EXIT_INTERRUPTED
         message = "interrupted by the user (no checkpoint written at this time)"
     wall_time = time.perf_counter() - started
-    sim.recorder.flush()
+    sim.flush()
     data = _summary(sim, status, message, wall_time, compile_time)
     data["threads"] = threads
     data["threads_used_last"] = governor.threads
@@ -355,10 +332,9 @@ def _summary(
         "fluid_extent": fluid_extent(model),
         "stability": sim.monitor.summary(),
         "resume": {"resumes": sim.resumes, "resumed_from_s": sim.resumed_from},
-        "snapshots": len(sim.snapshots.entries),
-        "overtopping": sim.recorder.summary(),
-        "wave_analysis": wave_analysis_block(setup, sim.recorder.gauge_series),
-        "series": sim.recorder.series_block(),
+        **{
+            key: value for writer in sim.writers for key, value in writer.summary_items(sim).items()
+        },
         "case_file": setup.source,
         "inputs": setup.case.model_dump(mode="json", exclude_none=True),
     }

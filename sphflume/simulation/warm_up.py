@@ -24,7 +24,7 @@ def warm_up(setup: Setup) -> float:
     The rates pass's parallel driver is never compiled in the process that runs: where the
     cache lacks it, a child process compiles it (:func:`compile_in_child`) and this one loads
     it, so that a first run computes with the same code as its reruns
-    (:func:`~sphflume.compile_cache.compiling_refused` says why).
+    (:func:`~sphflume.runtime.compile_cache.compiling_refused` says why).
     """
     started = time.perf_counter()
     try:
@@ -51,8 +51,8 @@ def exercise_kernels(setup: Setup) -> None:
 
 def compile_in_child(setup: Setup) -> None:
     """Compile the case's kernels into the cache in a process of their own (``python -m
-    sphflume.compile_child``, the case on its standard input). If that fails, this process
-    compiles them itself when it next calls them."""
+    sphflume.simulation.compile_child``, the case on its standard input). If that fails, this
+    process compiles them itself when it next calls them."""
     import json
     import subprocess
     import sys

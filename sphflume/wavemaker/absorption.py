@@ -83,7 +83,7 @@ class AbsorbingPiston:
         The largest offset from the target motion [m], as a laboratory paddle's stroke is
         limited: the bed behind the paddle reaches only so far. Beyond it the offset is held.
     lag_time : float
-        Time constant of the lag filter [s] (0: none), :func:`sphflume.simulation.gauge_lag_time`.
+        Time constant of the lag filter [s] (0: none), :func:`gauge_lag_time`.
     """
 
     target: PistonMotion | SecondOrderPistonMotion
@@ -182,7 +182,7 @@ def gauge_lag_time(
 ) -> float:
     """The lag filter's time constant that delays the absorber's reading by the phase an
     incoming wave gains on its way from the gauge to the face, k s, and by ``lead``, what the
-    slow filters put ahead (:func:`~sphflume.wavemaker.slow_filters_lead`); capped at 45
+    slow filters put ahead (:func:`~sphflume.wavemaker.absorption.slow_filters_lead`); capped at 45
     degrees."""
     phase = min(2.0 * math.pi * gauge_offset / wavelength + lead, math.pi / 4)
     return math.tan(phase) / omega

@@ -245,7 +245,7 @@ def series_components(
 class SpectrumPistonMotion:
     r"""A piston that makes a sea of linear components:
     :math:`x_p(t) = r(t) \sum_i (a_i / m_i) \sin(\omega_i t + \phi_i)`, with
-    :math:`m_i = H/S` Biesel's transfer (:func:`sphflume.wavemaker.piston_height_to_stroke`)
+    :math:`m_i = H/S` Biesel's transfer (:func:`sphflume.wavemaker.theory.piston_height_to_stroke`)
     at :math:`\omega_i`, so each component's wave at the paddle is
     :math:`r\,a_i \cos(\omega_i t + \phi_i)`. ``r`` is the start ramp.
 

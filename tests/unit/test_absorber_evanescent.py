@@ -1,19 +1,19 @@
-"""scripts/absorber_evanescent.py: the piston's eigenfunction expansion against closed forms."""
+"""sphflume.studies.pages.absorber_evanescent (scripts/absorber_evanescent.py): the piston's
+eigenfunction expansion against closed forms."""
 
 import math
 
 import numpy as np
 import pytest
 
-from tests.script_modules import script_module
+from sphflume.studies.pages import absorber_evanescent
 
 DEPTH = 0.4
 
 
 @pytest.fixture(scope="module")
 def script():
-    with script_module("absorber_evanescent") as module:
-        yield module
+    return absorber_evanescent
 
 
 @pytest.mark.parametrize("period", [0.8, 1.2, 2.0])

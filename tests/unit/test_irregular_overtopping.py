@@ -1,5 +1,6 @@
-"""scripts/irregular_overtopping.py's page from a sea run's summary, without a run: the toe's
-incident sea, q, Q*, Pov and EurOtop side by side, and a row for each run not made yet."""
+"""sphflume.studies.pages.irregular_overtopping (scripts/irregular_overtopping.py)'s page from a
+sea run's summary, without a run: the toe's incident sea, q, Q*, Pov and EurOtop side by side,
+and a row for each run not made yet."""
 
 from __future__ import annotations
 
@@ -8,13 +9,12 @@ from pathlib import Path
 
 import pytest
 
-from tests.script_modules import script_module
+from sphflume.studies.pages import irregular_overtopping
 
 
 @pytest.fixture(scope="module")
 def script():
-    with script_module("irregular_overtopping") as module:
-        yield module
+    return irregular_overtopping
 
 
 def _summary(status: str = "completed") -> dict:

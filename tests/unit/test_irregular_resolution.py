@@ -1,5 +1,6 @@
-"""scripts/irregular_resolution.py's analysis without a run: on the target sea itself, made
-at the gauges with a known loss and a known reflection, it returns them band by band."""
+"""sphflume.studies.pages.irregular_resolution (scripts/irregular_resolution.py)'s analysis without
+a run: on the target sea itself, made at the gauges with a known loss and a known reflection, it
+returns them band by band."""
 
 from __future__ import annotations
 
@@ -9,15 +10,14 @@ import re
 import numpy as np
 import pytest
 
-from tests.script_modules import script_module
+from sphflume.studies.pages import irregular_resolution
 
 AMPLITUDE_RATIO, REFLECTION = 0.8, 0.6
 
 
 @pytest.fixture(scope="module")
 def script():
-    with script_module("irregular_resolution") as module:
-        yield module
+    return irregular_resolution
 
 
 def test_lossless_sea_is_the_paddle_sea_delayed_behind_its_fronts(script):

@@ -1,5 +1,5 @@
-"""scripts/saville_convergence.py without running the study: Richardson extrapolation, and the
-page written from a fake batch folder."""
+"""sphflume.studies.pages.saville_convergence (scripts/saville_convergence.py) without running the
+study: Richardson extrapolation, and the page written from a fake batch folder."""
 
 from __future__ import annotations
 
@@ -10,15 +10,15 @@ import matplotlib.image
 import pytest
 
 from sphflume import batch
-from tests.script_modules import script_module
+from sphflume.studies.pages import saville_convergence
+from sphflume.studies.pages import saville_convergence_page as page
 
 SCRIPT = Path(__file__).resolve().parents[2] / "scripts" / "saville_convergence.py"
 
 
 @pytest.fixture(scope="module")
 def study():
-    with script_module("saville_convergence") as module:
-        yield module
+    return saville_convergence
 
 
 def row(case, dx, q, *, reference=None, status="completed", message="", wall=None):
@@ -197,10 +197,10 @@ def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
     }
     pairs = [(case, zip(DX[1:], values, strict=True)) for case, values in q.items()]
     table = [row(case, dx, value) for case, values in pairs for dx, value in values]
-    analysis = study.analyse(table)
+    analysis = page.analyse(table)
     eurotop = {"saville_config1": 0.043, "saville_config2": 0.017}
     eurotop.update(saville_config3=0.043, saville_config4=0.017)
-    text = "\n".join(study.physics_checks(analysis, eurotop))
+    text = "\n".join(page.physics_checks(analysis, eurotop))
     assert "At dx = 0.05 m" in text and "**no**" not in text
     assert (
         "saville_config2: Q* changes by -20.0% from dx = 0.075 m to 0.05 m "
@@ -215,8 +215,8 @@ def test_the_page_checks_the_ordering_eurotop_and_convergence(study) -> None:
         "(`python scripts/saville_convergence.py --configs 2 --dx 0.019`)" in text
     )
     assert "saville_config3: Q* / EurOtop 2018 = 1.86 (within a factor of 2)" in text
-    analysis = study.analyse([r for r in table if r["case"] != "saville_config4"])
-    assert "not yet" in study.physics_checks(analysis, eurotop)[0]
+    analysis = page.analyse([r for r in table if r["case"] != "saville_config4"])
+    assert "not yet" in page.physics_checks(analysis, eurotop)[0]
 
 
 def run_folder(study, out: Path, config: int, summary: dict) -> Path:
@@ -290,11 +290,11 @@ def test_kept_results_carry_the_study_to_a_fresh_checkout(study, tmp_path) -> No
 
 
 def test_convergence_is_checked_at_each_configurations_finest_spacings(study) -> None:
-    table = [row(case, dx, 0.05 - 0.01 * dx) for case in study.CONFIGURATIONS for dx in DX[:2]]
+    table = [row(case, dx, 0.05 - 0.01 * dx) for case in page.CONFIGURATIONS for dx in DX[:2]]
     table.append(row("saville_config1", 0.05, 0.0495))
     table.append(row("saville_config3", 0.05, None, status="interrupted", message="at t = 20 s"))
-    eurotop = dict.fromkeys(study.CONFIGURATIONS, 0.04)
-    text = "\n".join(study.physics_checks(study.analyse(table), eurotop))
+    eurotop = dict.fromkeys(page.CONFIGURATIONS, 0.04)
+    text = "\n".join(page.physics_checks(page.analyse(table), eurotop))
     assert "At dx = 0.075 m" in text  # the ordering: the finest spacing all four have
     finer = "(of the finer value; below 10 %)"
     assert f"saville_config1: Q* changes by +0.5% from dx = 0.075 m to 0.05 m {finer}" in text

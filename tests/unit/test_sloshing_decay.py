@@ -1,5 +1,5 @@
-"""scripts/sloshing_decay.py: where the settled fluid stands; the tank mode's frequency, also of a
-tank several wavelengths long."""
+"""sphflume.studies.pages.sloshing_decay (scripts/sloshing_decay.py): where the settled fluid
+stands; the tank mode's frequency, also of a tank several wavelengths long."""
 
 import math
 from types import SimpleNamespace
@@ -9,16 +9,15 @@ import pytest
 
 from sphflume.build.setup import build_setup
 from sphflume.case.io import validate_case
+from sphflume.studies.pages import sloshing_decay
 from sphflume.studies.standing_wave import mode_frequency, tank_case, tank_mode
-from tests.script_modules import script_module
 
 DX, LENGTH, DEPTH = 0.02, 1.94, 0.4
 
 
 @pytest.fixture(scope="module")
 def script():
-    with script_module("sloshing_decay") as module:
-        yield module
+    return sloshing_decay
 
 
 def tank_fluid(end_gap: float, bed_gap: float):

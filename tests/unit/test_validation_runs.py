@@ -1,5 +1,5 @@
-"""scripts/validation_runs.py: a validation script's run goes on from its checkpoint when a
-session stopped it, and starts afresh otherwise."""
+"""sphflume.studies.campaign (the runs of scripts/' validation pages): a validation script's run
+goes on from its checkpoint when a session stopped it, and starts afresh otherwise."""
 
 from __future__ import annotations
 
@@ -9,15 +9,14 @@ from pathlib import Path
 
 import pytest
 
-from tests.script_modules import script_module
+from sphflume.studies import campaign
 
-SCRIPTS = Path(__file__).resolve().parents[2] / "scripts"
+ROOT = Path(__file__).resolve().parents[2]  # the checkout, whose sphflume the script imports
 
 
 @pytest.fixture(scope="module")
 def runs():
-    with script_module("validation_runs") as module:
-        yield module
+    return campaign
 
 
 def _summary(folder: Path, status: str) -> None:
@@ -131,8 +130,8 @@ time.sleep(60)
 _SCRIPT = """
 import sys
 from pathlib import Path
-sys.path.insert(0, {scripts!r})
-import validation_runs as v
+sys.path.insert(0, {root!r})
+from sphflume.studies import campaign as v
 here = Path({here!r})
 def run(name, threads):
     out = here / name
@@ -154,7 +153,7 @@ def test_a_signal_to_a_background_script_stops_its_running_run_and_starts_no_oth
     import time
 
     script = tmp_path / "script.py"
-    script.write_text(_SCRIPT.format(scripts=str(SCRIPTS), here=str(tmp_path), child=_RUN))
+    script.write_text(_SCRIPT.format(root=str(ROOT), here=str(tmp_path), child=_RUN))
     process = subprocess.Popen(
         [sys.executable, str(script), "--jobs", "1"], stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT, start_new_session=True,

@@ -10,6 +10,10 @@ from collections.abc import Callable, Iterable
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
+from sphflume.batch import pass_stop_on, stopping_signals
+from sphflume.simulation.checkpoint import CHECKPOINT
+from sphflume.studies.pages.bench import machine
+
 # the runs going now, and whether a signal stopped the script (then no run starts)
 _RUNNING: set[subprocess.Popen] = set()
 _STOPPED = threading.Event()
@@ -50,7 +54,6 @@ def run_all(run: Callable[[object], str], names: list, jobs: int) -> None:
     in the background, where SIGINT is ignored) stops it as it stops a batch: the running
     runs get SIGINT (each checkpoints and stops, to be resumed), no other run starts, and the
     page is written from what there is."""
-    from sphflume.batch import pass_stop_on, stopping_signals
 
     with stopping_signals() as stopped_by, ThreadPoolExecutor(max_workers=jobs) as pool:
         try:
@@ -95,7 +98,6 @@ def gauges_override(gauges: list[tuple[str, float]]) -> str:
 def page_header(title: str, script: str, doc: str) -> list[str]:
     """A page's title and its first paragraph: the command, the commit and CPU that wrote it,
     and the script's description (its docstring's second paragraph)."""
-    from bench import machine
 
     info = machine(RESULTS)  # another page being rewritten is no change to the code
     return [
@@ -128,8 +130,6 @@ def run_recorded(
     CPU and command of each resumption; a resumption that ``sphflume run`` refused (exit
     :data:`REFUSED`: nothing ran) leaves the record as it was."""
     import json
-
-    from bench import machine
 
     if _STOPPED.is_set():  # the script was stopped: no run starts
         return 130
@@ -172,7 +172,6 @@ def resumes(out: Path) -> bool:
     """Whether the run in ``out`` was interrupted (a stopped session, a signal) and goes on
     from its last checkpoint; its record keeps the commit it started at and gains the one it
     was resumed at (``sphflume run --resume`` refuses a checkpoint of another case)."""
-    from sphflume.simulation.checkpoint import CHECKPOINT
 
     return (out / CHECKPOINT).exists() and not completed(out)
 
