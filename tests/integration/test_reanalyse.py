@@ -3,10 +3,8 @@ the rest of its summary kept, the previous values recorded, bad folders exit 2."
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -18,6 +16,7 @@ from sphflume.case.io import case_to_dict, read_case
 from sphflume.cli import app
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import to_jsonable
+from sphflume.studies.pages import saville_convergence, saville_convergence_page
 
 CONFIG1 = Path(__file__).resolve().parents[2] / "cases" / "saville" / "config1.toml"
 PERIOD, HEIGHT, DISCHARGE, ARRIVAL = 4.73, 1.0, 0.2, 5.0
@@ -137,21 +136,14 @@ def test_a_run_without_an_overtopping_line_is_refused(finished_run) -> None:
 
 
 def test_the_study_reanalyses_summaries_of_an_older_wave_count_once(finished_run) -> None:
-    script = Path(__file__).resolve().parents[2] / "scripts" / "saville_convergence.py"
-    spec = importlib.util.spec_from_file_location("saville_convergence_reanalyse", script)
-    study = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = study  # dataclasses look their module up while it loads
-    try:
-        spec.loader.exec_module(study)
-        out = finished_run.parent
-        (changed,) = study.reanalyse_stale(out)
-        assert changed["folder"] == finished_run.name and changed["previous_q_star"] == 0.5
-        assert study.reanalyse_stale(out) == []  # now under this version's convention
-        record = json.loads((out / "study.json").read_text(encoding="utf-8"))
-        page = study.page_text([], record, "plot.png")
-        assert f"{finished_run.name} 0.5 -> 0.06386" in page
-    finally:
-        del sys.modules[spec.name]
+    study, page = saville_convergence, saville_convergence_page
+    out = finished_run.parent
+    (changed,) = study.reanalyse_stale(out)
+    assert changed["folder"] == finished_run.name and changed["previous_q_star"] == 0.5
+    assert study.reanalyse_stale(out) == []  # now under this version's convention
+    record = json.loads((out / "study.json").read_text(encoding="utf-8"))
+    text = page.page_text([], record, "plot.png")
+    assert f"{finished_run.name} 0.5 -> 0.06386" in text
 
 
 ARRAY = {"array_3": 3.0, "array_5": 5.0, "offshore": 7.0, "array_8_5": 8.5}

@@ -13,17 +13,10 @@ reflected one over a gauge array) stays within 10 % of the target height after t
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 
 import sphflume
-
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-from wavemaker_absorption import (  # noqa: E402
+from sphflume.studies.pages.wavemaker_absorption import (
     CONTINUOUS,
     SETTLED_FROM,
     TRAIN,

@@ -28,13 +28,12 @@ thin sheet running up the slope; docs/validation/irregular_flume_runs/beach_mdbc
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 
 import pytest
 
 import sphflume
+from sphflume.studies.pages import irregular_flume
 
 # 56 minutes for the flat flume on one thread of the 2-core VM beside another run (3,343 s),
 # 73 for the beach (4,351 s): outside the default run
@@ -42,18 +41,10 @@ pytestmark = [pytest.mark.validation, pytest.mark.slow]
 
 HM0, TP = 0.06, 1.2
 MIN_WAVES = 100
-# scripts/irregular_flume.py's runs: the flat flume ending in its wall, with modified walls;
+# the runs of scripts/irregular_flume.py (sphflume.studies.pages.irregular_flume): the flat flume
+# ending in its wall, with modified walls;
 # the beach with the dynamic walls (with modified ones it stops at its first swash)
 FLAT_FLUME, BEACH = "wall_mdbc", "beach"
-
-
-def irregular_flume_script():
-    """scripts/irregular_flume.py, whose runs' overrides (the beach's shape) these are."""
-    path = Path(__file__).resolve().parents[2] / "scripts" / "irregular_flume.py"
-    spec = importlib.util.spec_from_file_location("irregular_flume", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +56,7 @@ def analysed(tmp_path_factory, data_dir):
     def entry(name: str) -> dict:
         if name not in entries:
             out = tmp_path_factory.mktemp(f"irregular_{name}")
-            overrides = irregular_flume_script().overrides(name)
+            overrides = irregular_flume.overrides(name)
             case = data_dir / "irregular_flume_long.toml"
             result = sphflume.run(case, out, overrides=overrides, threads=1)
             assert result.summary["status"] == "completed"

@@ -10,17 +10,10 @@ by at least 70 %.
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import pytest
 
 import sphflume
-
-ROOT = Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "scripts"))
-
-from second_order_generation import analyse, expected, flume  # noqa: E402
+from sphflume.studies.pages.second_order_generation import analyse, expected, flume
 
 # two runs of about 15 minutes each on one thread: outside the default run
 pytestmark = [pytest.mark.validation, pytest.mark.slow]
