@@ -12,10 +12,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sphflume.build import Setup, build_setup
+from sphflume.build.setup import Setup, build_setup
 from sphflume.case.io import read_case
 from sphflume.case.schema import Case
-from sphflume.sph.rates import Particles
+from sphflume.simulation.loop import run_setup
+from sphflume.sph.state import Particles
 
 
 @dataclass(frozen=True)
@@ -55,11 +56,9 @@ def run(
     """Run a case to its duration, writing outputs into ``out_dir``; returns the results.
 
     ``resume=True`` continues the run whose checkpoint is in ``out_dir`` (see
-    :func:`sphflume.simulation.run_setup`); ``overwrite=True`` replaces an earlier run there.
+    :func:`sphflume.simulation.loop.run_setup`); ``overwrite=True`` replaces an earlier run there.
     """
     from rich.console import Console
-
-    from sphflume.simulation import run_setup
 
     built = setup(case, overrides)
     console = Console(stderr=True) if progress else None

@@ -11,6 +11,9 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
+import numpy as np
+
+from sphflume.geometry.lattice import PADDLE, WALL
 from sphflume.sph.terms import fast_role
 
 FLUID = 0
@@ -59,7 +62,7 @@ class ModifiedDynamicWalls(NamedTuple):
     density is not integrated: at each force evaluation it is the density of the fluid at its
     ghost node (the wall particle mirrored through the solid surface into the water),
     interpolated to first order, continued back across the surface along the fluid's density
-    gradient (:class:`sphflume.sph.rates.MirrorPass`). A wall then presses on the water with
+    gradient (:class:`sphflume.sph.state.MirrorPass`). A wall then presses on the water with
     the pressure the water has beside it, rather than with what continuity has accumulated in
     the wall; the dynamic walls' water stands off them and runs up and down them as if the
     tank were shorter (README, "It is the end walls").
@@ -233,9 +236,6 @@ def mirrors_density(walls: object) -> bool:
 def ghost_nodes(x, z, kind, nx, nz):
     """The ghost node of each wall and paddle particle of modified dynamic walls, r + (nx, nz)
     (:class:`ModifiedDynamicWalls`); NaN (no node) for every other particle."""
-    import numpy as np
-
-    from sphflume.geometry.lattice import PADDLE, WALL
 
     wall = (kind == WALL) | (kind == PADDLE)  # not a retired particle
     qx = np.where(wall, x + nx, np.nan)

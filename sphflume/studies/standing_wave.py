@@ -23,9 +23,10 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.build import Setup
-from sphflume.simulation import Model, make_model
-from sphflume.sph.rates import Particles
+from sphflume.build.model import make_model
+from sphflume.build.setup import Setup
+from sphflume.simulation.model import Model
+from sphflume.sph.state import Particles
 
 FLUID = 0
 

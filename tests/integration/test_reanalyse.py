@@ -3,21 +3,20 @@ the rest of its summary kept, the previous values recorded, bad folders exit 2."
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from sphflume.analysis.reanalysis import ReanalysisError, reanalyse
 from sphflume.case.io import case_to_dict, read_case
 from sphflume.cli import app
-from sphflume.diagnostics.reanalysis import ReanalysisError, reanalyse
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import to_jsonable
+from sphflume.studies.pages import saville_convergence, saville_convergence_page
 
 CONFIG1 = Path(__file__).resolve().parents[2] / "cases" / "saville" / "config1.toml"
 PERIOD, HEIGHT, DISCHARGE, ARRIVAL = 4.73, 1.0, 0.2, 5.0
@@ -137,21 +136,14 @@ def test_a_run_without_an_overtopping_line_is_refused(finished_run) -> None:
 
 
 def test_the_study_reanalyses_summaries_of_an_older_wave_count_once(finished_run) -> None:
-    script = Path(__file__).resolve().parents[2] / "scripts" / "saville_convergence.py"
-    spec = importlib.util.spec_from_file_location("saville_convergence_reanalyse", script)
-    study = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = study  # dataclasses look their module up while it loads
-    try:
-        spec.loader.exec_module(study)
-        out = finished_run.parent
-        (changed,) = study.reanalyse_stale(out)
-        assert changed["folder"] == finished_run.name and changed["previous_q_star"] == 0.5
-        assert study.reanalyse_stale(out) == []  # now under this version's convention
-        record = json.loads((out / "study.json").read_text(encoding="utf-8"))
-        page = study.page_text([], record, "plot.png")
-        assert f"{finished_run.name} 0.5 -> 0.06386" in page
-    finally:
-        del sys.modules[spec.name]
+    study, page = saville_convergence, saville_convergence_page
+    out = finished_run.parent
+    (changed,) = study.reanalyse_stale(out)
+    assert changed["folder"] == finished_run.name and changed["previous_q_star"] == 0.5
+    assert study.reanalyse_stale(out) == []  # now under this version's convention
+    record = json.loads((out / "study.json").read_text(encoding="utf-8"))
+    text = page.page_text([], record, "plot.png")
+    assert f"{finished_run.name} 0.5 -> 0.06386" in text
 
 
 ARRAY = {"array_3": 3.0, "array_5": 5.0, "offshore": 7.0, "array_8_5": 8.5}
@@ -161,8 +153,8 @@ def test_each_wave_is_split_into_incident_and_reflected_over_the_incident_array(
     """An array named by overtopping.incident_gauges: each wave at the offshore gauge, an
     incident wave 0.9 m high and a reflected one 0.3 m (on the 1:10 beach, phases and
     shoaling as linear theory has them), comes back as such in summary.json."""
-    from sphflume.build import build_setup
-    from sphflume.diagnostics.reflection import ArrayGeometry
+    from sphflume.analysis.reflection import ArrayGeometry
+    from sphflume.build.setup import build_setup
 
     gauges_set = "gauges=[" + ", ".join(f'{{name="{n}", x={x}}}' for n, x in ARRAY.items())
     gauges_set += ', {name="toe", x=24.6}]'
@@ -216,7 +208,7 @@ def test_each_wave_is_split_into_incident_and_reflected_over_the_incident_array(
     ],
 )
 def test_an_incident_array_of_unknown_or_too_few_gauges_is_refused(names, said) -> None:
-    from sphflume.build import build_setup
+    from sphflume.build.setup import build_setup
     from sphflume.case.io import CaseError
 
     gauges_set = 'gauges=[{name="offshore", x=7.0}, {name="array_3", x=3.0}]'
