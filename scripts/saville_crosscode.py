@@ -7,7 +7,8 @@ alike from each run's kept figures.
 ``keep-sphflume`` reduces finished sphflume runs of the Saville cases (their full series) to
 ``docs/validation/saville_runs/config{N}_dx{DX}/`` (summary, per-wave table, the comparison's
 figures over waves 2-6); ``page`` writes ``docs/validation/saville_crosscode.md``,
-``saville_resolution.md`` and ``saville_error_vs_wall_time.png`` from what is kept there, in ``docs/validation/openfoam_runs/`` (scripts/openfoam_study.py) and in
+``saville_resolution.md`` and ``saville_error_vs_wall_time.png`` from what is kept there, in
+``docs/validation/openfoam_runs/`` (scripts/openfoam_study.py) and in
 ``docs/validation/dualsphysics_runs/``.
 """
 
@@ -17,7 +18,7 @@ import argparse
 import json
 from pathlib import Path
 
-from sphflume.diagnostics.reanalysis import overtopping_of
+from sphflume.analysis.reanalysis import overtopping_of
 from sphflume.export.crosscode import (
     GENERATED,
     error_plot,
@@ -26,7 +27,7 @@ from sphflume.export.crosscode import (
     page,
     resolution_rows,
 )
-from sphflume.machine import describe
+from sphflume.runtime.machine import describe
 
 ROOT = Path(__file__).resolve().parents[1]
 VALIDATION = ROOT / "docs" / "validation"

@@ -29,6 +29,21 @@ def _models() -> tuple[Any, dict[str, Any]]:
     return module, module.Case.model_json_schema()
 
 
+def _case_models() -> dict[str, Any]:
+    """Every pydantic model of ``sphflume.case`` by class name (the schema's sections are
+    defined over several modules of it)."""
+    from pydantic import BaseModel
+
+    importlib.import_module(SCHEMA_MODULE)
+    found, stack = {}, [BaseModel]
+    while stack:
+        for sub in stack.pop().__subclasses__():
+            stack.append(sub)
+            if sub.__module__.startswith("sphflume.case"):
+                found[sub.__name__] = sub
+    return found
+
+
 def _escape(text: str) -> str:
     """Table-cell text: no pipes, no emphasis by '*', no math by '$', one line."""
     text = " ".join(str(text).split())
@@ -133,7 +148,7 @@ def _section(
 ) -> None:
     """One table of keys, then its sub-tables."""
     node = defs[def_name]
-    model = getattr(module, def_name)
+    model = _case_models()[def_name]
     out.append(f"{'#' * level} `{header}`")
     out.append("")
     doc = (model.__doc__ or "").strip()

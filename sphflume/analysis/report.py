@@ -2,7 +2,7 @@
 discharge with the averaging window, the spectra of each wave analysis beside its target sea,
 and particle snapshots near the structure.
 
-Every plot is drawn from the files a run writes (see README, "Outputs"), so a report can be made
+Every plot is drawn from the files a run writes (docs/reference/outputs.md), so a report can be made
 while the run is going: a missing file means a missing plot and a note, never an error. Figures
 are drawn on matplotlib's Agg canvas through :class:`matplotlib.figure.Figure` (no pyplot, no
 display, safe in worker threads).

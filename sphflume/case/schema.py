@@ -193,7 +193,7 @@ class Numerics(Section):
         "kernel has too few neighbours and damps waves (a standing wave loses 12-18 % of its "
         "amplitude per period at 1.3, 3-4 % at 1.5, 2 % at 2.0; a flat-flume wave keeps 98 % of "
         "its height at 1.5 L at 2.0, 89 % at 1.5), and the smoother particle field also allows "
-        "a longer time step (README 'Known limitations').",
+        "a longer time step (docs/limitations.md).",
     )
     kernel: Literal["quadratic", "cubic_spline", "wendland_c2"] = Field(
         "wendland_c2",

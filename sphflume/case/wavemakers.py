@@ -45,9 +45,9 @@ class PistonWavemaker(_PaddleWaves):
         description='"active" (the default): the paddle also absorbs the waves that come back '
         "to it, its velocity corrected by -G (eta_measured - eta_target) from the free surface "
         "measured in front of it (Schaffer & Klopman 2000; G = omega / (H/S), sqrt(g/d) in "
-        'shallow water; see README). "none": the paddle follows its target motion and '
-        "reflects what comes back (the seed paper's paddle). A run saved before this default "
-        'changed, without the key, ran with "none".',
+        'shallow water; docs/user-guide/wavemakers.md). "none": the paddle follows its target '
+        "motion and reflects what comes back (the seed paper's paddle). A run saved before "
+        'this default changed, without the key, ran with "none".',
     )
 
     @model_validator(mode="after")
@@ -86,7 +86,7 @@ class _IrregularSea(Section):
         "active",
         description='"active" (the default): the paddle absorbs the waves that come back to '
         "it, with the gain and filters of the peak period (a wave of another frequency is "
-        'absorbed in part; see README). "none": it reflects them.',
+        'absorbed in part; docs/user-guide/wavemakers.md). "none": it reflects them.',
     )
 
     @field_validator("frequency_range")

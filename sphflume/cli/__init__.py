@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import typer
 
-from sphflume.cli import batch, init, reanalyse, report, run, study, validate
+from sphflume.cli import batch, export, init, reanalyse, report, run, study, validate
 
 app = typer.Typer(
     add_completion=False,
@@ -27,6 +27,7 @@ app.command()(batch.batch)
 app.command()(study.study)
 app.command()(report.report)
 app.command()(reanalyse.reanalyse)
+app.add_typer(export.app, name="export")
 
 
 def main() -> None:  # pragma: no cover - console entry point

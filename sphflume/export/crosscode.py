@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from sphflume.diagnostics.flume_analysis import period_heights
+from sphflume.analysis.flume_analysis import period_heights
 from sphflume.output.series import CsvSeries
 from sphflume.studies.resolution import richardson
 

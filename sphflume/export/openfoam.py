@@ -32,9 +32,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sphflume import __version__
 from sphflume.case.io import case_to_dict
-from sphflume.case.schema import BeachStructureShape, Case, NoWavemaker, PistonWavemaker
+from sphflume.case.schema import BeachStructureShape, Case
+from sphflume.case.wavemakers import NoWavemaker, PistonWavemaker
 from sphflume.export.openfoam_mesh import (
     MeshSpacing,
     build_flume_mesh,
@@ -43,6 +43,7 @@ from sphflume.export.openfoam_mesh import (
 )
 from sphflume.geometry.profile import FlumeProfile, beach_structure_points, make_profile
 from sphflume.output.summary import write_json
+from sphflume.version import __version__
 
 OPENFOAM_VERSION = "ESI OpenFOAM v1912"
 WAVE_THEORIES = ("StokesI", "StokesII", "StokesV", "cnoidal")

@@ -22,14 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from sphflume import __version__
-from sphflume.build import build_setup
+from sphflume.build.setup import build_setup
 from sphflume.case.io import case_to_dict, validate_saved_case
-from sphflume.diagnostics.recorder import line_summary
 from sphflume.export.openfoam import GAUGE_SAMPLE, OPENFOAM_VERSION, THICKNESS
-from sphflume.machine import describe
 from sphflume.output.series import CsvSeries
 from sphflume.output.summary import write_json
+from sphflume.probes.recorder import line_summary
+from sphflume.runtime.machine import describe
+from sphflume.version import __version__
 
 _VECTOR = re.compile(r"\(([^()]*)\)")
 

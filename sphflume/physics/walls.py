@@ -65,7 +65,7 @@ class ModifiedDynamicWalls(NamedTuple):
     gradient (:class:`sphflume.sph.state.MirrorPass`). A wall then presses on the water with
     the pressure the water has beside it, rather than with what continuity has accumulated in
     the wall; the dynamic walls' water stands off them and runs up and down them as if the
-    tank were shorter (README, "It is the end walls").
+    tank were shorter (docs/validation/standing-wave.md).
 
     A wall particle's ghost node is at r + (nx, nz): in place of its normal it keeps the way
     to its mirror image, twice the way to the surface's nearest point (a corner's, for the
@@ -204,7 +204,7 @@ def _no_tension_against_a_wall(walls, p_rho2_i, fluid_j):
     # a fluid particle in tension (a thin sheet, a jet) would pull itself onto a wall whose
     # density, the water's beside it, is held at rho0: in Saville configuration 1 at dx 0.1 m
     # and c0 = 20 sqrt(gH) a sheet falling down the crest's back wall went through it. It does
-    # not make these walls fit for a structure yet (README, "Known limitations")
+    # not make these walls fit for a structure yet (docs/limitations.md)
     return fluid_j * p_rho2_i + (1.0 - fluid_j) * max(p_rho2_i, 0.0)
 
 

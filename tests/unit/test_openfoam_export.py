@@ -236,3 +236,49 @@ def test_reader_gives_sphflume_series_and_summary(tmp_path):
     block = summary["overtopping"]
     assert block["mean_discharge_m2_s"] == pytest.approx(0.05, rel=1e-3)
     assert block["q_star"] == pytest.approx(0.05 / (1.0 * np.sqrt(9.81)), rel=1e-3)
+
+
+def _sphflume(*args: str) -> subprocess.CompletedProcess:
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "sphflume", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        check=False,
+    )
+
+
+def test_export_command_writes_the_case(tmp_path):
+    result = _sphflume(
+        "export",
+        "openfoam",
+        str(CONFIG1),
+        "--out",
+        str(tmp_path / "foam"),
+        "--dx",
+        "0.3",
+        "--set",
+        "run.duration=12",
+    )
+    assert result.returncode == 0, result.stderr
+    assert "run.sh" in result.stdout
+    assert "endTime 12;" in (tmp_path / "foam" / "system" / "controlDict").read_text()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (("openfoam", "cases/dam_break.toml", "--out", "X"), "needs a regular-wave wavemaker"),
+        (("openfoam", str(CONFIG1), "--out", "X", "--dx", "-1"), "--dx must be positive"),
+        (("openfoam", str(CONFIG1), "--out", "X", "--set", "numerics.cfl=7"), "numerics.cfl"),
+        (("openfoam-results", "nowhere", "--out", "X"), "not a case folder written by"),
+    ],
+)
+def test_export_command_refuses_bad_input_with_exit_2(tmp_path, args, message):
+    args = tuple(str(tmp_path / a) if a in ("X", "nowhere") else a for a in args)
+    result = _sphflume("export", *args)
+    assert result.returncode == 2
+    assert message in result.stderr
+    assert "Traceback" not in result.stderr

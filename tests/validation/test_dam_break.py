@@ -5,7 +5,7 @@ dynamic walls, delta-SPH, alpha = 0.05, c0 = 20 sqrt(g 2a)). The surge front is 
 of the fluid particles, sampled from the snapshots (every 0.01 s) and interpolated to the
 data's T* = t sqrt(2 g / a).
 
-Measured (README, with machine and commit): the front leads the data at every point with
+Measured (docs: dam break, machine, commit): the front leads the data at every point with
 T* <= 3. With the defaults (h = 2 dx) the RMS relative error is 4.96 % at dx = a/20 but 9.7 %
 at a/40 (at h = 1.3 dx: 8.5 %, quadratic kernel 7.6 % and 11.6 % at a/40): the front converges
 to a position about 10 % ahead of the data, the known lead of a simulated instantaneous release

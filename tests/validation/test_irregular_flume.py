@@ -18,7 +18,8 @@ The flat flume (the case's vertical wall at x = 4 m) is run with modified dynami
 ("wall_mdbc": walls.kind = "modified_dynamic", the paddle, bed and end wall): at dd011f2,
 3,343 s on one thread, incident Hm0 0.0545 m (-9.2 %), Tp 1.186 s (-1.1 %), Kr 0.92. With
 the default dynamic walls it loses more of the sea on its way to the array, most of it at the
-paddle (the dynamic walls' end-wall damping, measured in the sloshing tank; README): -12.2 %
+paddle (the dynamic walls' end-wall damping, measured in the sloshing tank;
+docs/validation/standing-wave.md): -12.2 %
 (5d3c323), and -11.0 % at dx 0.015, so those runs fail here. The beach (a 1:10 slope from
 x = 2.8 m, "beach") is run with the dynamic walls, Kr 0.28 (45f1e8c); its incident Hm0 is
 -14.0 %, which this test does not assert (the issue asks it of the flat flume). With
