@@ -19,14 +19,7 @@ import json
 from pathlib import Path
 
 from sphflume.analysis.reanalysis import overtopping_of
-from sphflume.export.crosscode import (
-    GENERATED,
-    error_plot,
-    keep_run,
-    load_kept,
-    page,
-    resolution_rows,
-)
+from sphflume.export.crosscode import error_plot, keep_run, load_kept, page, resolution_page
 from sphflume.runtime.machine import describe
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,7 +61,7 @@ def main() -> None:
     openfoam = load_kept(VALIDATION / "openfoam_runs")
     text = page(sphflume, openfoam, load_kept(VALIDATION / "dualsphysics_runs"))
     (VALIDATION / "saville_crosscode.md").write_text(text, encoding="utf-8")
-    resolution = "\n".join([GENERATED, "", *resolution_rows(sphflume, openfoam)]) + "\n"
+    resolution = resolution_page(sphflume, openfoam)
     (VALIDATION / "saville_resolution.md").write_text(resolution, encoding="utf-8")
     error_plot(VALIDATION / "saville_error_vs_wall_time.png", sphflume, openfoam)
 

@@ -260,6 +260,11 @@ def resolution_rows(sphflume: dict, openfoam: dict) -> list[str]:
     return lines
 
 
+def resolution_page(sphflume: dict, openfoam: dict) -> str:
+    """The generated resolution table, as the Saville page includes it."""
+    return "\n".join([GENERATED, "", *resolution_rows(sphflume, openfoam)]) + "\n"
+
+
 def _errors(values: list, reference: float | None) -> str:
     if not reference:
         return "-"
