@@ -20,9 +20,13 @@ returned implies.
     python scripts/saville_long_runs.py --runs 1:0.1:leapfrog   # the same with the leapfrog
     python scripts/saville_long_runs.py --collect      # the pages from the kept results
 
-writes docs/validation/saville_long_runs.md. Each completed run's summary.json, CSV series,
-script record and the absorbing paddle's final state (paddle.json, from the checkpoint) are
-kept in cases/saville/long_results (in git), from which the page, and the 20-wave table of
+writes docs/validation/saville_long_runs.md. Each completed run's summary.json, script record,
+the numbers the page prints that only its series give (figures.json: the overtopping of each
+wave, from the full series), the paddle's offset series decimated for the figure (paddle.csv:
+t and absorption_offset_m, every 10th sample) and the absorbing paddle's final state
+(paddle.json, from the checkpoint) are kept in cases/saville/long_results (in git; the full
+series of the runs before it are in git history at 4d30596), from which the page, and the
+20-wave table of
 cases/saville/VALIDATION.md (``window_table``, used by scripts/saville_convergence.py), are
 written; the run folders stay in runs/saville_long. The runs made before b5345ed had the
 Shepard filter with the wall particles in its sums, with which the water swelled
@@ -57,19 +61,21 @@ from sphflume.studies.campaign import (
     array_gauge_name,
     density_treatment,
     gauges_override,
-    keep_files,
     page_header,
     resumes,
     run_recorded,
     run_then_write,
 )
 from sphflume.studies.pages import REPOSITORY
+from sphflume.studies.records import keep_reduced, read_figures, save_figure
 
 ROOT = REPOSITORY
 
 OUT = ROOT / "runs" / "saville_long"
 KEPT = ROOT / "cases" / "saville" / "long_results"
-KEPT_FILES = ("summary.json", "overtopping.csv", "gauges.csv", "paddle.csv", "script_run.json")
+KEPT_FILES = ("summary.json", "script_run.json")
+# the series the figure plots, decimated (every 10th sample of paddle.csv: 0.2 s apart)
+PADDLE_SERIES = {"paddle.csv": (("t", "absorption_offset_m"), 10)}
 PAGE = ROOT / "docs" / "validation" / "saville_long_runs.md"
 FIGURE = PAGE.with_suffix(".png")
 SETTINGS = (
@@ -143,13 +149,40 @@ def _finished(out: Path) -> bool:
 
 
 def keep(out: Path) -> None:
-    """Copy what the pages need of a finished run into KEPT (atomically, file by file)."""
+    """Keep what the pages need of a finished run in KEPT: its summary and record, the
+    numbers the pages print (figures.json, from the full series), the paddle's offset series
+    decimated for the figure, and the absorbing paddle's final state (paddle.json, from the
+    checkpoint)."""
 
     target = KEPT / out.name
-    keep_files(out, target, KEPT_FILES)
+    keep_reduced(out, target, KEPT_FILES, reduced_figures(out), PADDLE_SERIES)
     state = read_checkpoint(out / CHECKPOINT).particles.get("wavemaker")
     paddle = {"offset_m": None if state is None else float(state[0])}
     (target / "paddle.json").write_text(json.dumps(paddle, indent=1), encoding="utf-8")
+
+
+def reduced_figures(path: Path) -> dict:
+    """What the pages print of a run that only its full series give: the overtopping blocks
+    of waves 2-20 and 2-6 as this version's analysis computes them, and the absorbing
+    paddle's range and when it first reached its limit (paddle.csv)."""
+    summary, long, short = _analysed_from_series(path)
+    figures = {
+        "overtopping_waves_2_20": {key: long.get(key) for key in ("q_star", "waves", "window")},
+        "overtopping_waves_2_6": {"q_star": short.get("q_star")},
+    }
+    if (path / "paddle.csv").exists():
+        series = np.genfromtxt(path / "paddle.csv", names=True, delimiter=",")
+        offsets = series["absorption_offset_m"]
+        limit = offset_limit(path, summary)
+        at_limit = np.flatnonzero(np.abs(offsets) >= limit * (1.0 - 1e-6))
+        figures["paddle"] = {
+            "offset_min_m": float(offsets.min()),
+            "offset_max_m": float(offsets.max()),
+            "t_first_s": float(series["t"][0]),
+            "t_last_s": float(series["t"][-1]),
+            "t_at_limit_s": float(series["t"][at_limit[0]]) if at_limit.size else None,
+        }
+    return figures
 
 
 def with_array(summary: dict, path: Path) -> dict:
@@ -168,9 +201,17 @@ def with_array(summary: dict, path: Path) -> dict:
 
 @functools.cache
 def analysed(path: Path) -> tuple[dict, dict, dict]:
-    """(summary, overtopping over waves 2-20, over waves 2-6) of a kept run, recomputed from
-    its series by this version's analysis (once per run: the table and the run's section
-    both use it)."""
+    """(summary, overtopping over waves 2-20, over waves 2-6) of a kept run, as its
+    figures.json has them (computed from its series when it was kept), or recomputed from
+    the series of a run folder (once per run: the table and the run's section both use it)."""
+    figures = read_figures(path)
+    if figures is None:
+        return _analysed_from_series(path)
+    summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
+    return summary, figures["overtopping_waves_2_20"], figures["overtopping_waves_2_6"]
+
+
+def _analysed_from_series(path: Path) -> tuple[dict, dict, dict]:
     summary = json.loads((path / "summary.json").read_text(encoding="utf-8"))
     patched = with_array(summary, path)
     window = summary["overtopping"]["window"]
@@ -251,16 +292,13 @@ def _paddle_line(path: Path, summary: dict) -> str:
         return "- paddle: no absorber state in the checkpoint"
     limit = offset_limit(path, summary)
     line = f"- absorbing paddle: offset from its target motion {offset:+.3f} m at the end"
-    if (path / "paddle.csv").exists():
-        series = np.genfromtxt(path / "paddle.csv", names=True, delimiter=",")
-        offsets = series["absorption_offset_m"]
-        at_limit = np.flatnonzero(np.abs(offsets) >= limit * (1.0 - 1e-6))
-        reached = (
-            f"first reached at t = {series['t'][at_limit[0]]:.1f} s" if at_limit.size else "never"
-        )
+    paddle = (read_figures(path) or reduced_figures(path)).get("paddle")
+    if paddle is not None:
+        at_limit = paddle["t_at_limit_s"]
+        reached = "never" if at_limit is None else f"first reached at t = {at_limit:.1f} s"
         line += (
-            f", {offsets.min():+.3f} to {offsets.max():+.3f} m over t = {series['t'][0]:.0f}-"
-            f"{series['t'][-1]:.0f} s; its limit, one "
+            f", {paddle['offset_min_m']:+.3f} to {paddle['offset_max_m']:+.3f} m over t = "
+            f"{paddle['t_first_s']:.0f}-{paddle['t_last_s']:.0f} s; its limit, one "
             f"target excursion ({limit:.3f} m), {reached}"
         )
     else:
@@ -471,9 +509,7 @@ def paddle_figure(runs: list[Path]) -> list[str]:
     )
     ax.legend(fontsize=7, loc="lower right")
     fig.tight_layout()
-    temporary = FIGURE.with_name(f".{FIGURE.name}.tmp.png")
-    fig.savefig(temporary, dpi=120)
-    temporary.replace(FIGURE)
+    save_figure(fig, FIGURE)
     plt.close(fig)
     return [f"![absorbing paddle's offset]({FIGURE.name})", ""]
 
