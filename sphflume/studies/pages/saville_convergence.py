@@ -20,8 +20,9 @@ while another batch finishes 0.075); ``--collect`` then gathers the table of all
 invocation that runs cases is recorded in ``OUT/study.json`` (command, date, machine, commit),
 so ``--page-only`` can state them. ``--configs 3,4`` runs a subset of the configurations.
 
-The run folders are not in git; each completed run's summary.json and CSV series, and the
-study's records, are kept in ``cases/saville/results/`` (``--results``), which is. On a fresh
+The run folders are not in git; each completed run's summary.json and the study's records are
+kept in ``cases/saville/results/`` (``--results``), which is (the CSV series stay in the run
+folders; those of the runs before are in git history at 4d30596). On a fresh
 checkout the study puts them back into the batch folder first, so it runs only what is missing,
 and ``--collect`` rebuilds the page from them.
 """
@@ -93,10 +94,10 @@ STUDY_OUTPUTS = tuple(
 STUDY_FILE = "study.json"
 
 
-# What the page needs of a completed run, kept in git (the run folders, with their snapshots and
-# checkpoints, are not): the summary and the CSV series it was computed from (`sphflume
-# reanalyse` recomputes it from them).
-KEPT_FILES = ("summary.json", "gauges.csv", "overtopping.csv", "pressures.csv")
+# What the page needs of a completed run, kept in git (the run folders, with their snapshots,
+# checkpoints and CSV series, are not): the summary (reanalysed, where its wave count was of an
+# older convention, before it is kept).
+KEPT_FILES = ("summary.json",)
 
 
 def write_page(
@@ -156,7 +157,7 @@ def _copy_kept(source: Path, target: Path) -> None:
 
 
 def keep_results(out: Path, results: Path) -> list[str]:
-    """Copy each completed run's summary and CSV series, and the study's records, from the
+    """Copy each completed run's summary, and the study's records, from the
     batch folder into ``results`` (in git): the page can be rebuilt from them on another
     checkout, and the study goes on there without running those cases again."""
     kept = []
@@ -343,7 +344,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--results",
         type=Path,
         default=DEFAULT_RESULTS,
-        help="where completed runs' summaries and CSV series are kept (in git)",
+        help="where completed runs' summaries are kept (in git)",
     )
     parser.add_argument("--jobs", type=int, help="cases at once (sphflume batch --jobs)")
     parser.add_argument("--threads", type=int, help="threads per case")

@@ -13,6 +13,7 @@ from sphflume import batch
 from sphflume.case.quantities import parse_quantity
 from sphflume.studies.pages import REPOSITORY
 from sphflume.studies.pages.saville_long_runs import KEPT, kept_runs, window_table
+from sphflume.studies.records import quantize_png
 from sphflume.studies.resolution import (  # (the study's judgement, shared)
     ORDER_RANGE,
     Extrapolation,
@@ -76,6 +77,7 @@ def plot_errors(analysis: dict[str, Any], path: Path) -> Path:
     draw_error_against_wall_time(cost, cases, "|error of Q*| (%)")
     figure.suptitle("Saville overtopping: resolution study")
     figure.savefig(path, dpi=120)
+    quantize_png(path)
     return path
 
 
@@ -278,7 +280,7 @@ def page_text(
     ]
     if study.get("results_folder"):
         lines += [
-            f"The summary.json and CSV series of every completed run are kept in "
+            f"The summary.json of every completed run is kept in "
             f"`{study['results_folder']}` (the run folders, with snapshots and checkpoints, are "
             "not in git): `python scripts/saville_convergence.py --collect` rebuilds this page "
             "from them on a fresh checkout, and the study run there skips those cases.",
