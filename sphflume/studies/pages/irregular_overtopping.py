@@ -14,11 +14,11 @@ by side.
     python scripts/irregular_overtopping.py [--runs saville1,lnec] [--jobs 2]   # into runs/
     python scripts/irregular_overtopping.py --collect                           # the page
 
-writes docs/validation/irregular_overtopping.md; each completed run's summary, record and
-gauge and overtopping series are kept in docs/validation/irregular_overtopping_runs (in git).
-A run stopped with the session goes on from its checkpoint when the script is run again (while
-runs/ lasts); its summary and series are kept too, and its row shows what it measured over its
-window and where it stopped.
+writes docs/validation/irregular_overtopping.md; each completed run's summary and record are
+kept in docs/validation/irregular_overtopping_runs (in git; the page reads no series: those
+kept before are in git history at 4d30596). A run stopped with the session goes on from its
+checkpoint when the script is run again (while runs/ lasts); its summary is kept too, and its
+row shows what it measured over its window and where it stopped.
 """
 
 from __future__ import annotations
@@ -40,7 +40,9 @@ ROOT = REPOSITORY
 OUT = ROOT / "runs" / "irregular_overtopping"
 PAGE = ROOT / "docs" / "validation" / "irregular_overtopping.md"
 KEPT = ROOT / "docs" / "validation" / "irregular_overtopping_runs"
-KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv", "overtopping.csv")
+# the page reads the summary and the record only (the series stay in runs/; those kept before
+# are in git history at 4d30596)
+KEPT_FILES = ("summary.json", "script_run.json")
 RUNS = {
     "saville1": ROOT / "cases" / "saville" / "config1_irregular.toml",
     "lnec": ROOT / "cases" / "lnec_seawall_irregular.toml",
