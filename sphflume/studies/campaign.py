@@ -217,13 +217,16 @@ def run_and_keep(
     kept_files: Iterable[str],
     root: Path,
     keep_stopped: bool = False,
+    figures: Callable[[Path], dict] | None = None,
 ) -> str:
     """Run ``case`` with ``overrides`` as ``name`` into ``folders[0] / name`` (recorded, see
     :func:`run_recorded`) and keep ``kept_files`` of it in ``folders[1] / name`` once it is
     complete (with ``keep_stopped`` also when it stopped early, unless a kept run reached
     further: what it measured then outlives runs/, its checkpoint does not); a run kept
     complete is not run again, an interrupted one goes on from its checkpoint
-    (:func:`resumes`). Returns a line for the console."""
+    (:func:`resumes`). ``figures``, where given, computes from the run folder the numbers
+    the page prints that the kept files do not hold (from its full series), kept beside them
+    in ``figures.json`` (:mod:`sphflume.studies.records`). Returns a line for the console."""
     import sys
 
     out_root, kept_root = folders
@@ -240,13 +243,21 @@ def run_and_keep(
     if code == REFUSED:  # nothing ran: what out holds was kept (or not) when it ran
         return f"{name}: refused, {_last_error(log)} (see {log.relative_to(root)})"
     if completed(out):
-        keep_files(out, kept_root / name, kept_files)
+        _keep(out, kept_root / name, kept_files, figures)
     elif keep_stopped and (out / "summary.json").exists():
         kept, stopped = reached(kept_root / name), reached(out)
         if stopped < kept:  # a shorter stop must not replace a longer one (the page shows it)
             return f"{name}: exit {code}, stopped at t = {stopped:g} s, not kept (kept: {kept:g} s)"
-        keep_files(out, kept_root / name, kept_files)
+        _keep(out, kept_root / name, kept_files, figures)
     return f"{name}: exit {code}"
+
+
+def _keep(
+    out: Path, target: Path, files: Iterable[str], figures: Callable[[Path], dict] | None
+) -> None:
+    from sphflume.studies.records import keep_reduced
+
+    keep_reduced(out, target, files, None if figures is None else figures(out))
 
 
 def reached(folder: Path) -> float:

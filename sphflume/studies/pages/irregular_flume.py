@@ -15,8 +15,9 @@ lower above the beach.
     python scripts/irregular_flume.py [--threads 1] [--jobs 2] [--runs wall,beach]   # into runs/
     python scripts/irregular_flume.py --collect                  # the page from the runs
 
-writes docs/validation/irregular_flume.md; each completed run's summary, record and gauge
-series are kept in docs/validation/irregular_flume_runs (in git), from which the page is written.
+writes docs/validation/irregular_flume.md; each completed run's summary, record and what the
+page prints of its gauge series (figures.json: the reflection per band) are kept in
+docs/validation/irregular_flume_runs (in git), from which the page is written.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from sphflume.studies.campaign import (
     run_named_then_write,
 )
 from sphflume.studies.pages import REPOSITORY
+from sphflume.studies.records import read_figures
 
 ROOT = REPOSITORY
 
@@ -41,7 +43,9 @@ CASE = ROOT / "tests" / "data" / "irregular_flume_long.toml"
 OUT = ROOT / "runs" / "irregular_flume"
 PAGE = ROOT / "docs" / "validation" / "irregular_flume.md"
 KEPT = ROOT / "docs" / "validation" / "irregular_flume_runs"
-KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
+# the page prints the rest from figures.json (the band table, from the full gauge series when
+# the run is kept); the series stay in runs/ (those kept before: git history at 4d30596)
+KEPT_FILES = ("summary.json", "script_run.json")
 HM0, TP = 0.06, 1.2
 # the case ends in the wall; the beach replaces it; each end also at dx 0.015 m (Hm0 / dx = 4),
 # where the 48 s runs of docs/validation/irregular_resolution.md lost less of the sea's height
@@ -64,7 +68,17 @@ def overrides(name: str) -> list[str]:
 
 
 def run(name: str, threads: int) -> str:
-    return run_and_keep(CASE, name, overrides(name), threads, (OUT, KEPT), KEPT_FILES, ROOT)
+    return run_and_keep(
+        CASE, name, overrides(name), threads, (OUT, KEPT), KEPT_FILES, ROOT, figures=figures
+    )
+
+
+def figures(folder: Path) -> dict:
+    """What the page prints of a completed run that its summary does not hold: the band
+    table's reflection per band (from the gauge series)."""
+    summary = json.loads((folder / "summary.json").read_text(encoding="utf-8"))
+    (entry,) = summary["wave_analysis"]
+    return {"band_reflection": band_reflection(folder, entry)}
 
 
 def measured(folder: Path) -> dict:
@@ -129,8 +143,9 @@ BANDS = ((0.5, 0.8), (0.8, 1.2), (1.2, 1.6), (1.6, 2.2), (2.2, 3.0))
 
 def band_table() -> list[str]:
     """Each completed run's reflection coefficient per band of the sea (the summary's split
-    redone from the kept gauge series with its window and segments), and each band's share of
-    the incident energy: whether a run's Kr is the peak's or the ends of the band's."""
+    redone from the gauge series with its window and segments, kept in figures.json), and
+    each band's share of the incident energy: whether a run's Kr is the peak's or the ends of
+    the band's."""
     heading = " | ".join(f"{lo:g}-{hi:g} fp" for lo, hi in BANDS)
     lines = [
         "Reflection coefficient per band, sqrt(E_r / E_i) over the band's usable frequencies "
@@ -146,7 +161,8 @@ def band_table() -> list[str]:
         m = measured(folder)
         if m["status"] != "completed":
             continue
-        *bands, (whole, _) = band_reflection(folder, m["entry"])
+        kept = read_figures(folder) or figures(folder)
+        *bands, (whole, _) = kept["band_reflection"]
         cells = [f"{kr:.2f} ({share:.2f})" for kr, share in bands]
         summary_kr = m["entry"]["split"]["reflection_coefficient"]
         lines.append(f"| {name} | {' | '.join(cells)} | {whole:.2f} | {summary_kr:.2f} |")
