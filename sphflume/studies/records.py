@@ -43,19 +43,21 @@ def keep_reduced(
             reduce_series(out / name, target / name, columns, every)
 
 
-def write_figures(target: Path, figures: Mapping) -> None:
-    """``figures`` as ``target/figures.json`` (atomically)."""
+def write_figures(target: Path, figures: Mapping, name: str = FIGURES) -> None:
+    """``figures`` as ``target/figures.json`` (or ``name``: a page's figures of a run that
+    another page keeps), atomically."""
     target.mkdir(parents=True, exist_ok=True)
-    temporary = target / f".{FIGURES}.tmp"
+    temporary = target / f".{name}.tmp"
     temporary.write_text(
         json.dumps(figures, separators=(",", ":"), sort_keys=True) + "\n", encoding="utf-8"
     )
-    temporary.replace(target / FIGURES)
+    temporary.replace(target / name)
 
 
-def read_figures(folder: Path) -> dict | None:
-    """A kept run's ``figures.json``; None where it has none (a run folder, not reduced)."""
-    path = folder / FIGURES
+def read_figures(folder: Path, name: str = FIGURES) -> dict | None:
+    """A kept run's ``figures.json`` (or ``name``); None where it has none (a run folder,
+    not reduced)."""
+    path = folder / name
     return json.loads(path.read_text(encoding="utf-8")) if path.exists() else None
 
 

@@ -18,8 +18,10 @@ analysed alike (its 1 L array only).
     python scripts/irregular_resolution.py [--jobs 2] [--runs dx0.02,dx0.015]   # into runs/
     python scripts/irregular_resolution.py --collect      # the page from the runs
 
-writes docs/validation/irregular_resolution.md; each completed run's summary, record and
-gauge series are kept in docs/validation/irregular_resolution_runs (in git).
+writes docs/validation/irregular_resolution.md; each completed run's summary, record and the
+page's analysis of its gauge series (figures.json) are kept in
+docs/validation/irregular_resolution_runs (in git), and that of the 130 s runs of
+docs/validation/irregular_flume_runs beside them (irregular_resolution_figures.json).
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ from sphflume.studies.campaign import (
     run_named_then_write,
 )
 from sphflume.studies.pages import REPOSITORY
+from sphflume.studies.records import FIGURES, read_figures
 from sphflume.wavemaker.motions import ramp
 from sphflume.wavemaker.sea_state import jonswap
 from sphflume.wavemaker.theory import group_velocity, wavenumber
@@ -55,7 +58,11 @@ PAGE = ROOT / "docs" / "validation" / "irregular_resolution.md"
 KEPT = ROOT / "docs" / "validation" / "irregular_resolution_runs"
 LONG_RUN = ROOT / "docs" / "validation" / "irregular_flume_runs" / "wall"
 LONG_RUN_FINER = LONG_RUN.with_name("wall_dx0.015")
-KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv")
+# the page prints the rest from figures.json (its analysis of the gauge series, computed when
+# the run is kept; for the 130 s runs of irregular_flume_runs, LONG_RUN_FIGURES beside them);
+# the series stay in runs/ (those kept before: git history at 4d30596)
+KEPT_FILES = ("summary.json", "script_run.json")
+LONG_RUN_FIGURES = "irregular_resolution_figures.json"
 DURATION = 48.0
 COMPONENTS = 271  # the 130 s case's count (the count follows run.duration): the same sea
 # name: (dx, further overrides); "laminar" keeps the water's own viscosity and drops the
@@ -93,7 +100,25 @@ def overrides(name: str) -> list[str]:
 
 
 def run(name: str, threads: int) -> str:
-    return run_and_keep(CASE, name, overrides(name), threads, (OUT, KEPT), KEPT_FILES, ROOT)
+    return run_and_keep(
+        CASE, name, overrides(name), threads, (OUT, KEPT), KEPT_FILES, ROOT, figures=figures
+    )
+
+
+def figures(folder: Path) -> dict:
+    """What the page prints of a completed run, from its gauge series: the arrays' analysis
+    and, for the 130 s run (LONG_RUN), its 1 L array's analysis by Welch segment."""
+    found: dict = {"analysis": analyse(folder)}
+    if folder.name == LONG_RUN.name:
+        found["by_segment"] = by_segment(folder)
+    return found
+
+
+def kept_figures(folder: Path) -> dict:
+    """A run's figures as kept (figures.json; LONG_RUN_FIGURES for the 130 s runs), else
+    computed from its series (a run folder in runs/)."""
+    name = LONG_RUN_FIGURES if folder.parent == LONG_RUN.parent else FIGURES
+    return read_figures(folder, name) or figures(folder)
 
 
 def _read_gauges(folder: Path) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -345,7 +370,7 @@ def page() -> str:
     ]
     lines += [_cost_row(name, folder) for name, folder in runs]
     lines += [f"| {name} | not run | | | | | | |" for name in missing]
-    analysed = [(name, analyse(folder)) for name, folder in runs]
+    analysed = [(name, kept_figures(folder)["analysis"]) for name, folder in runs]
     check = _method_check()
     shares = ", ".join(
         f"{low:g}-{high:g} fp {share:.1%}"
@@ -444,7 +469,7 @@ def _segment_label(seconds: float, own: bool) -> str:
 
 
 def _segment_section() -> list[str]:
-    results = by_segment(LONG_RUN)
+    results = kept_figures(LONG_RUN)["by_segment"]
     ratios = [entry["incident_hm0_m"] / entry["target_hm0_m"] for _, _, entry in results]
     rows = [
         f"| {_segment_label(seconds, own)} | "
