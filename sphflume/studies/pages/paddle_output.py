@@ -17,8 +17,9 @@ compared with its target over the same window; "_mdbc" runs have modified dynami
     python scripts/paddle_output.py [--threads 1] [--jobs 2]   # runs into runs/paddle_output
     python scripts/paddle_output.py --collect                  # the page from the runs
 
-writes docs/validation/paddle_output.md; each completed run's summary, record, gauge and
-paddle series are kept in docs/validation/paddle_output_runs (in git).
+writes docs/validation/paddle_output.md; each completed run's summary, record and what the page
+prints of its gauge and paddle series (figures.json) are kept in
+docs/validation/paddle_output_runs (in git).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from sphflume.studies.campaign import (
     run_named_then_write,
 )
 from sphflume.studies.pages import REPOSITORY
+from sphflume.studies.records import read_figures
 from sphflume.wavemaker.theory import (
     group_velocity,
     piston_height_to_stroke,
@@ -50,7 +52,9 @@ CASE = ROOT / "tests" / "data" / "absorption_flume.toml"
 OUT = ROOT / "runs" / "paddle_output"
 PAGE = ROOT / "docs" / "validation" / "paddle_output.md"
 KEPT = ROOT / "docs" / "validation" / "paddle_output_runs"
-KEPT_FILES = ("summary.json", "script_run.json", "gauges.csv", "paddle.csv")
+# the page prints the rest from figures.json (computed from the gauge and paddle series when
+# the run is kept); the series stay in runs/ (those kept before: git history at 4d30596)
+KEPT_FILES = ("summary.json", "script_run.json")
 DEPTH, PERIOD, HEIGHT, LENGTH = 0.4, 1.1, 0.06, 8.0
 GAUGES = (0.1, 0.25, 0.5, 1.0, 1.5, 2.0)
 FRONT_PERIODS = 3  # the front and the ramp (one period) have passed
@@ -93,7 +97,9 @@ RUNS = {
 
 
 def run(name: str, threads: int) -> str:
-    return run_and_keep(CASE, name, RUNS[name], threads, (OUT, KEPT), KEPT_FILES, ROOT)
+    return run_and_keep(
+        CASE, name, RUNS[name], threads, (OUT, KEPT), KEPT_FILES, ROOT, figures=figures
+    )
 
 
 def _columns(path: Path) -> dict[str, np.ndarray]:
@@ -114,22 +120,31 @@ def first_harmonic_height(t: np.ndarray, eta: np.ndarray, span: tuple[float, flo
 
 def measured(folder: Path) -> dict:
     """Heights at the gauges against the target H, and the paddle's first-harmonic stroke
-    against the target motion's (the displacement less the absorber's offset)."""
+    against the target motion's, as kept in figures.json (else from the run's series), with
+    the run's cost."""
+    found = read_figures(folder) or figures(folder)
+    _, facts = run_facts(folder)
+    heights = {x: height for x, height in found["heights"]}
+    return {"heights": heights, "stroke_ratio": found["stroke_ratio"], **facts}
+
+
+def figures(folder: Path) -> dict:
+    """What the page prints of a completed run, from its series: the heights at the gauges
+    against the target H (x, H_1 / H), and the paddle's first-harmonic stroke against the
+    target motion's (the displacement less the absorber's offset)."""
     gauges = _columns(folder / "gauges.csv")
-    heights = {
-        x: first_harmonic_height(gauges["t"], gauges[gauge_name(x)], window(x)) / HEIGHT
+    heights = [
+        [x, first_harmonic_height(gauges["t"], gauges[gauge_name(x)], window(x)) / HEIGHT]
         for x in GAUGES
-    }
+    ]
     if not (folder / "paddle.csv").exists():  # a paddle without absorption: on its target
-        _, facts = run_facts(folder)
-        return {"heights": heights, "stroke_ratio": 1.0, **facts}
+        return {"heights": heights, "stroke_ratio": 1.0}
     paddle = _columns(folder / "paddle.csv")
     span = window(GAUGES[0])
     stroke = first_harmonic_height(paddle["t"], paddle["displacement_m"], span)
     offset = paddle["absorption_offset_m"]
     target = first_harmonic_height(paddle["t"], paddle["displacement_m"] - offset, span)
-    _, facts = run_facts(folder)
-    return {"heights": heights, "stroke_ratio": stroke / target, **facts}
+    return {"heights": heights, "stroke_ratio": stroke / target}
 
 
 def page() -> str:
