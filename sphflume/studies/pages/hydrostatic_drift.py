@@ -31,6 +31,7 @@ from sphflume.output.series import CsvSeries
 from sphflume.output.vtu import read_pvd
 from sphflume.simulation.stability import fluid_energy
 from sphflume.studies.pages import REPOSITORY
+from sphflume.studies.records import save_figure
 
 ROOT = REPOSITORY
 
@@ -120,7 +121,7 @@ def plot(rows: list[dict], gauge: np.ndarray, path: Path) -> None:
     for ax in axes:
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    save_figure(fig, path)
 
 
 def main() -> None:

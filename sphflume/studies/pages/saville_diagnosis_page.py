@@ -53,6 +53,7 @@ from sphflume.studies.pages.saville_diagnosis_tables import (
     sweep_table,
     toe_rest_level,
 )
+from sphflume.studies.records import quantize_png
 
 ROOT = REPOSITORY
 
@@ -246,6 +247,7 @@ def snapshots_png(folder: Path) -> Path | None:
             if path.name.startswith("snapshots"):
                 target = RECORDS / f"{folder.name}_snapshots.png"
                 shutil.copyfile(path, target)
+                quantize_png(target)
                 return target
     return None
 

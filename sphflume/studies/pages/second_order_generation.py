@@ -30,6 +30,7 @@ import sphflume
 from sphflume.analysis.harmonics import SecondHarmonic, harmonic_amplitudes, second_harmonic_along
 from sphflume.studies.campaign import page_header, run_recorded, run_then_write
 from sphflume.studies.pages import REPOSITORY
+from sphflume.studies.records import save_figure
 from sphflume.wavemaker.theory import (
     bound_second_harmonic,
     piston_height_to_stroke,
@@ -131,7 +132,7 @@ def figure(splits: dict[int, SecondHarmonic], numbers: dict) -> None:
     ax.legend(fontsize=7, loc="upper right")
     ax.set_title("Second harmonic along the flume, t = 12-19.8 s", fontsize=9)
     fig.tight_layout()
-    fig.savefig(FIGURE, dpi=120)
+    save_figure(fig, FIGURE)
     plt.close(fig)
 
 

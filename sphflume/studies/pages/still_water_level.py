@@ -26,6 +26,7 @@ import numpy as np
 import sphflume
 from sphflume.studies.pages import REPOSITORY
 from sphflume.studies.pages.bench import machine
+from sphflume.studies.records import save_figure
 
 ROOT = REPOSITORY
 
@@ -152,7 +153,7 @@ def figure(rows: list[dict]) -> None:
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
-    fig.savefig(FIGURE, dpi=110)
+    save_figure(fig, FIGURE, dpi=110)
 
 
 def main() -> None:
