@@ -430,8 +430,16 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--collect", action="store_true", help="only the kept records")
     args = parser.parse_args()
+    text, count = page(args.collect)
+    PAGE.write_text(text, encoding="utf-8")
+    print(f"wrote {PAGE.relative_to(ROOT)} ({count} runs)")
+
+
+def page(collect: bool = True) -> tuple[str, int]:
+    """The page's text and its count of runs: from the kept records (``collect``), or after
+    analysing the finished runs of OUT that have no record yet."""
     RECORDS.mkdir(parents=True, exist_ok=True)
-    if not args.collect and OUT.is_dir():
+    if not collect and OUT.is_dir():
         for folder in sorted(OUT.iterdir()):
             summary = folder / "summary.json"
             record = RECORDS / f"{folder.name}.json"
@@ -461,5 +469,4 @@ def main() -> None:
     order = {name: k for k, name in enumerate(VARIANTS)}
     records = [json.loads(p.read_text()) for p in RECORDS.glob("*.json")]
     records.sort(key=lambda r: (order.get(r["folder"].rsplit("_dx", 1)[0], 99), -r["dx_m"]))
-    PAGE.write_text(page_text(records), encoding="utf-8")
-    print(f"wrote {PAGE.relative_to(ROOT)} ({len(records)} runs)")
+    return page_text(records), len(records)
