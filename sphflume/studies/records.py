@@ -16,6 +16,11 @@ from pathlib import Path
 import numpy as np
 
 FIGURES = "figures.json"
+# what a page says whose runs were never kept (its writer reads the run folders in runs/)
+NOT_KEPT = (
+    "The runs of this page are not kept in git (their folders were in `runs/`): it can be "
+    "written again only by running them again with the solver, not from kept records."
+)
 # significant digits of a reduced series' values (the plotted curves; printed numbers are
 # computed from the full series when the run is kept, into FIGURES)
 DIGITS = 4

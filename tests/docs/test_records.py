@@ -126,6 +126,22 @@ NEEDS_THE_SOLVER = (
 )
 
 
+# the committed pages of those writers, which say that they are not written from kept records
+PAGES_OF_NEW_RUNS = (
+    "docs/validation/second_order_generation.md",
+    "docs/validation/still_water_level.md",
+    "docs/validation/water_swelling.md",
+    "docs/validation/wavemaker_absorption.md",
+)
+
+
+@pytest.mark.parametrize("page", PAGES_OF_NEW_RUNS)
+def test_a_page_of_runs_not_kept_says_so(page: str) -> None:
+    from sphflume.studies.records import NOT_KEPT
+
+    assert NOT_KEPT in (ROOT / page).read_text(encoding="utf-8")
+
+
 def test_every_page_writer_is_checked_or_listed() -> None:
     folder = ROOT / "sphflume" / "studies" / "pages"
     modules = {path.stem for path in folder.glob("*.py")} - {"__init__"}

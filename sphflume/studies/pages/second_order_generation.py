@@ -30,7 +30,7 @@ import sphflume
 from sphflume.analysis.harmonics import SecondHarmonic, harmonic_amplitudes, second_harmonic_along
 from sphflume.studies.campaign import page_header, run_recorded, run_then_write
 from sphflume.studies.pages import REPOSITORY
-from sphflume.studies.records import save_figure
+from sphflume.studies.records import NOT_KEPT, save_figure
 from sphflume.wavemaker.theory import (
     bound_second_harmonic,
     piston_height_to_stroke,
@@ -143,6 +143,8 @@ def page() -> str:
     title = "Second-order generation at the piston (issue 15)"
     lines = [
         *page_header(title, "second_order_generation.py", __doc__),
+        NOT_KEPT,
+        "",
         "| run | commit | steps | wall time (s) | threads | status |",
         "|---|---|---|---|---|---|",
     ]

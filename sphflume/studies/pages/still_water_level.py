@@ -26,7 +26,7 @@ import numpy as np
 import sphflume
 from sphflume.studies.pages import REPOSITORY
 from sphflume.studies.pages.bench import machine
-from sphflume.studies.records import save_figure
+from sphflume.studies.records import NOT_KEPT, save_figure
 
 ROOT = REPOSITORY
 
@@ -124,6 +124,8 @@ def page(rows: list[dict]) -> str:
         "",
         f"Written by `python scripts/still_water_level.py` at commit {info['commit']} on "
         f"{info['cpu']}. " + " ".join(__doc__.split("\n\n")[1].split()),
+        "",
+        NOT_KEPT,
         "",
         "| density treatment | rise by 20 s (m) | by 40 s (m) | by 60 s (m) | wall time (s) "
         "| commit of the run |",

@@ -30,6 +30,7 @@ import numpy as np
 from sphflume.studies.campaign import density_treatment
 from sphflume.studies.pages import REPOSITORY
 from sphflume.studies.pages.bench import machine
+from sphflume.studies.records import NOT_KEPT
 
 ROOT = REPOSITORY
 
@@ -124,6 +125,8 @@ def page(rows: list[dict]) -> str:
         "",
         f"Written by `python scripts/water_swelling.py` at commit {info['commit']} on "
         f"{info['cpu']}. " + " ".join(__doc__.split("\n\n")[1].split()),
+        "",
+        NOT_KEPT,
         "",
         "| run | dx (m) | density treatment | simulated (s) "
         "| packing at mid-run | at the end | surface lift at d = 2.5 m implied (m) | Q* "

@@ -43,6 +43,7 @@ from sphflume.studies.campaign import (
 )
 from sphflume.studies.pages import REPOSITORY
 from sphflume.studies.pages.bench import machine
+from sphflume.studies.records import NOT_KEPT
 from sphflume.wavemaker.theory import wavenumber
 
 ROOT = REPOSITORY
@@ -157,6 +158,8 @@ def page() -> str:
         f"{info['commit']} on {info['cpu']}; the runs' commits, wall times and threads are in "
         "the table (two runs at a time on the 2 cores). "
         + __doc__.split("\n\n")[1].replace("\n", " "),
+        "",
+        NOT_KEPT,
         "",
         "| run | commit | steps | wall time (s) | threads | status |",
         "|---|---|---|---|---|---|",
