@@ -13,6 +13,8 @@ from pathlib import Path
 from sphflume.batch import pass_stop_on, stopping_signals
 from sphflume.simulation.checkpoint import CHECKPOINT
 from sphflume.studies.pages.bench import machine
+from sphflume.studies.records import keep_files as keep_files  # re-exported: writers use it
+from sphflume.studies.records import keep_reduced
 
 # the runs going now, and whether a signal stopped the script (then no run starts)
 _RUNNING: set[subprocess.Popen] = set()
@@ -255,8 +257,6 @@ def run_and_keep(
 def _keep(
     out: Path, target: Path, files: Iterable[str], figures: Callable[[Path], dict] | None
 ) -> None:
-    from sphflume.studies.records import keep_reduced
-
     keep_reduced(out, target, files, None if figures is None else figures(out))
 
 
@@ -268,18 +268,6 @@ def reached(folder: Path) -> float:
 def _last_error(log: Path) -> str:
     errors = [line for line in log.read_text(encoding="utf-8").splitlines() if "error" in line]
     return errors[-1].strip() if errors else "no error in its log"
-
-
-def keep_files(out: Path, target: Path, names: Iterable[str]) -> None:
-    """Copy the files ``names`` of a finished run folder ``out`` that exist into ``target``
-    (in git: run folders do not outlive a session), each atomically."""
-    import shutil
-
-    target.mkdir(parents=True, exist_ok=True)
-    for name in names:
-        if (out / name).exists():
-            shutil.copyfile(out / name, target / f".{name}.tmp")
-            (target / f".{name}.tmp").replace(target / name)
 
 
 # the commit from which the density filters' sums leave the wall particles out: runs of a

@@ -38,14 +38,24 @@ def keep_reduced(
     into ``target/figures.json`` and, for each ``name: (columns, every)`` of ``series``, the
     columns of ``out/name`` that the page plots, every ``every``-th row (and the last),
     rounded to :data:`DIGITS` significant digits. Each file is written atomically."""
-    from sphflume.studies.campaign import keep_files
-
     keep_files(out, target, files)
     if figures is not None:
         write_figures(target, figures)
     for name, (columns, every) in (series or {}).items():
         if (out / name).exists():
             reduce_series(out / name, target / name, columns, every)
+
+
+def keep_files(out: Path, target: Path, names: Iterable[str]) -> None:
+    """Copy the files ``names`` of a finished run folder ``out`` that exist into ``target``
+    (in git: run folders do not outlive a session), each atomically."""
+    import shutil
+
+    target.mkdir(parents=True, exist_ok=True)
+    for name in names:
+        if (out / name).exists():
+            shutil.copyfile(out / name, target / f".{name}.tmp")
+            (target / f".{name}.tmp").replace(target / name)
 
 
 def write_figures(target: Path, figures: Mapping, name: str = FIGURES) -> None:

@@ -271,7 +271,8 @@ def test_kept_results_carry_the_study_to_a_fresh_checkout(study, tmp_path) -> No
     assert study.keep_results(out, results) == ["saville_config1_particle_spacing-0.1"]
     assert study.keep_results(out, results) == []  # unchanged: nothing to copy again
     kept = results / "saville_config1_particle_spacing-0.1"
-    assert sorted(path.name for path in kept.iterdir()) == ["overtopping.csv", "summary.json"]
+    # the summary only: the page reads no series (they stay in the run folder)
+    assert sorted(path.name for path in kept.iterdir()) == ["summary.json"]
     # a fresh checkout: the batch folder is gone, the kept results are in git
     assert study.restore_results(results, fresh) == ["saville_config1_particle_spacing-0.1"]
     jobs = batch.plan(

@@ -117,7 +117,7 @@ def figures(folder: Path) -> dict:
 def kept_figures(folder: Path) -> dict:
     """A run's figures as kept (figures.json; LONG_RUN_FIGURES for the 130 s runs), else
     computed from its series (a run folder in runs/)."""
-    name = LONG_RUN_FIGURES if folder.parent == LONG_RUN.parent else FIGURES
+    name = FIGURES if folder.parent == KEPT else LONG_RUN_FIGURES
     return read_figures(folder, name) or figures(folder)
 
 
