@@ -13,6 +13,8 @@ from pathlib import Path
 from sphflume.batch import pass_stop_on, stopping_signals
 from sphflume.simulation.checkpoint import CHECKPOINT
 from sphflume.studies.pages.bench import machine
+from sphflume.studies.records import keep_files as keep_files  # re-exported: writers use it
+from sphflume.studies.records import keep_reduced
 
 # the runs going now, and whether a signal stopped the script (then no run starts)
 _RUNNING: set[subprocess.Popen] = set()
@@ -217,13 +219,16 @@ def run_and_keep(
     kept_files: Iterable[str],
     root: Path,
     keep_stopped: bool = False,
+    figures: Callable[[Path], dict] | None = None,
 ) -> str:
     """Run ``case`` with ``overrides`` as ``name`` into ``folders[0] / name`` (recorded, see
     :func:`run_recorded`) and keep ``kept_files`` of it in ``folders[1] / name`` once it is
     complete (with ``keep_stopped`` also when it stopped early, unless a kept run reached
     further: what it measured then outlives runs/, its checkpoint does not); a run kept
     complete is not run again, an interrupted one goes on from its checkpoint
-    (:func:`resumes`). Returns a line for the console."""
+    (:func:`resumes`). ``figures``, where given, computes from the run folder the numbers
+    the page prints that the kept files do not hold (from its full series), kept beside them
+    in ``figures.json`` (:mod:`sphflume.studies.records`). Returns a line for the console."""
     import sys
 
     out_root, kept_root = folders
@@ -240,13 +245,19 @@ def run_and_keep(
     if code == REFUSED:  # nothing ran: what out holds was kept (or not) when it ran
         return f"{name}: refused, {_last_error(log)} (see {log.relative_to(root)})"
     if completed(out):
-        keep_files(out, kept_root / name, kept_files)
+        _keep(out, kept_root / name, kept_files, figures)
     elif keep_stopped and (out / "summary.json").exists():
         kept, stopped = reached(kept_root / name), reached(out)
         if stopped < kept:  # a shorter stop must not replace a longer one (the page shows it)
             return f"{name}: exit {code}, stopped at t = {stopped:g} s, not kept (kept: {kept:g} s)"
-        keep_files(out, kept_root / name, kept_files)
+        _keep(out, kept_root / name, kept_files, figures)
     return f"{name}: exit {code}"
+
+
+def _keep(
+    out: Path, target: Path, files: Iterable[str], figures: Callable[[Path], dict] | None
+) -> None:
+    keep_reduced(out, target, files, None if figures is None else figures(out))
 
 
 def reached(folder: Path) -> float:
@@ -257,18 +268,6 @@ def reached(folder: Path) -> float:
 def _last_error(log: Path) -> str:
     errors = [line for line in log.read_text(encoding="utf-8").splitlines() if "error" in line]
     return errors[-1].strip() if errors else "no error in its log"
-
-
-def keep_files(out: Path, target: Path, names: Iterable[str]) -> None:
-    """Copy the files ``names`` of a finished run folder ``out`` that exist into ``target``
-    (in git: run folders do not outlive a session), each atomically."""
-    import shutil
-
-    target.mkdir(parents=True, exist_ok=True)
-    for name in names:
-        if (out / name).exists():
-            shutil.copyfile(out / name, target / f".{name}.tmp")
-            (target / f".{name}.tmp").replace(target / name)
 
 
 # the commit from which the density filters' sums leave the wall particles out: runs of a
