@@ -15,6 +15,8 @@ import re
 from pathlib import Path
 from typing import Any
 
+from generated_page import extension, write_if_changed
+
 SCHEMA_MODULE = "sphflume.case.schema"
 DOCS = Path(__file__).resolve().parent.parent
 GENERATED = DOCS / "reference" / "_generated" / "case_file_keys.md"
@@ -266,16 +268,11 @@ def schema_keys() -> set[str]:
 
 def write_generated(_app: Any = None) -> Path:
     """Write the tables where ``case-file.md`` includes them, only if they changed."""
-    text = case_reference_markdown()
-    GENERATED.parent.mkdir(parents=True, exist_ok=True)
-    if not GENERATED.exists() or GENERATED.read_text() != text:
-        GENERATED.write_text(text)
-    return GENERATED
+    return write_if_changed(GENERATED, case_reference_markdown())
 
 
 def setup(app: Any) -> dict[str, Any]:
-    app.connect("builder-inited", write_generated)
-    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
+    return extension(app, write_generated)
 
 
 if __name__ == "__main__":

@@ -14,6 +14,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from generated_page import extension, write_if_changed
+
 ROOT = Path(__file__).resolve().parents[2]
 GENERATED = ROOT / "docs" / "reference" / "_generated" / "cli_commands.md"
 
@@ -89,16 +91,11 @@ def command_names() -> list[str]:
 
 
 def write_generated(_app: Any = None) -> Path:
-    text = cli_reference_markdown()
-    GENERATED.parent.mkdir(parents=True, exist_ok=True)
-    if not GENERATED.exists() or GENERATED.read_text() != text:
-        GENERATED.write_text(text)
-    return GENERATED
+    return write_if_changed(GENERATED, cli_reference_markdown())
 
 
 def setup(app: Any) -> dict[str, Any]:
-    app.connect("builder-inited", write_generated)
-    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
+    return extension(app, write_generated)
 
 
 if __name__ == "__main__":

@@ -12,6 +12,8 @@ import ast
 from pathlib import Path
 from typing import Any
 
+from generated_page import extension, write_if_changed
+
 ROOT = Path(__file__).resolve().parents[2]
 PACKAGE = ROOT / "sphflume"
 GENERATED = ROOT / "docs" / "developer" / "_generated" / "modules.md"
@@ -57,16 +59,11 @@ def _is_package(name: str) -> bool:
 
 
 def write_generated(_app: Any = None) -> Path:
-    text = module_table_markdown()
-    GENERATED.parent.mkdir(parents=True, exist_ok=True)
-    if not GENERATED.exists() or GENERATED.read_text() != text:
-        GENERATED.write_text(text)
-    return GENERATED
+    return write_if_changed(GENERATED, module_table_markdown())
 
 
 def setup(app: Any) -> dict[str, Any]:
-    app.connect("builder-inited", write_generated)
-    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1"}
+    return extension(app, write_generated)
 
 
 if __name__ == "__main__":

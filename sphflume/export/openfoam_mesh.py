@@ -385,25 +385,17 @@ def _write_boundary(path: Path, patches: list[tuple[str, str, int, int]]) -> Non
             f"    {name}\n    {{\n        type        {kind};{group}\n"
             f"        nFaces      {count};\n        startFace   {start};\n    }}"
         )
-    body = f"{len(patches)}\n(\n" + "\n".join(entries) + "\n)\n"
-    path.write_text(
-        foam_header("polyBoundaryMesh", "boundary", "constant/polyMesh") + body, encoding="ascii"
-    )
+    _write_list(path, "polyBoundaryMesh", "boundary", entries)
 
 
 def _write_zones(path: Path, zones: dict[str, list[int]]) -> None:
-    entries = []
-    for name, faces in zones.items():
-        ids = "\n".join(map(str, faces))
-        flips = " ".join("0" for _ in faces)
-        entries.append(
-            f"{name}\n{{\n    type faceZone;\nfaceLabels List<label> {len(faces)}\n(\n"
-            f"{ids}\n);\nflipMap List<bool> {len(faces)}({flips});\n}}"
-        )
-    body = f"{len(zones)}\n(\n" + "\n".join(entries) + "\n)\n"
-    path.write_text(
-        foam_header("regIOobject", "faceZones", "constant/polyMesh") + body, encoding="ascii"
-    )
+    entries = [
+        f"{name}\n{{\n    type faceZone;\nfaceLabels List<label> {len(faces)}\n(\n"
+        + "\n".join(map(str, faces))
+        + f"\n);\nflipMap List<bool> {len(faces)}({' '.join('0' for _ in faces)});\n}}"
+        for name, faces in zones.items()
+    ]
+    _write_list(path, "regIOobject", "faceZones", entries)
 
 
 def _area(polygon: np.ndarray) -> float:
