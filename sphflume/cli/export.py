@@ -60,7 +60,9 @@ def openfoam(
         case = read_case(case_path, overrides or [])
     except CaseError as error:
         fail_invalid(error)
-    settings = ExportSettings(wave_height, wave_theory, dx, dz, duration)
+    settings = ExportSettings(
+        wave_height=wave_height, wave_theory=wave_theory, dx=dx, dz_fine=dz, duration=duration
+    )
     try:
         exported = export_openfoam(case, out_dir, settings)
     except ExportError as error:
