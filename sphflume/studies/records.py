@@ -3,7 +3,7 @@
 
 A page writer reduces a finished run folder to what it keeps with :func:`keep_reduced`, and
 writes its page from the kept folder alone, so that every page regenerates from what is in the
-tree (``tests/docs/test_pages_regenerate.py``); the full series stay in the run folder, and
+tree (``tests/docs/test_records.py``); the full series stay in the run folder, and
 history keeps those committed before.
 """
 
