@@ -14,7 +14,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from sphflume.export.openfoam_study import KEPT, run_study
+from sphflume.export.openfoam_study import run_study
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -42,7 +42,6 @@ def main() -> None:
         wave_height=args.wave_height,
         duration=args.duration,
         run=not args.read_only,
-        kept=ROOT / KEPT,
     )
 
 

@@ -34,7 +34,7 @@ import numpy as np
 
 from sphflume.case.io import case_to_dict
 from sphflume.case.schema import BeachStructureShape, Case
-from sphflume.case.wavemakers import NoWavemaker, PistonWavemaker
+from sphflume.case.wavemakers import IRREGULAR_WAVEMAKERS, NoWavemaker, PistonWavemaker
 from sphflume.export.openfoam_mesh import (
     MeshSpacing,
     build_flume_mesh,
@@ -137,8 +137,11 @@ def _write_record(folder, case, wave, theory, crest_x, duration, cells, dx, dz) 
 
 def _wave(case: Case, settings: ExportSettings) -> dict[str, float]:
     maker = case.wavemaker
-    if isinstance(maker, NoWavemaker) or not hasattr(maker, "period"):
-        raise ExportError("wavemaker: the OpenFOAM flume needs a regular-wave wavemaker")
+    if isinstance(maker, (NoWavemaker, *IRREGULAR_WAVEMAKERS)):
+        raise ExportError(
+            f"wavemaker.kind = {maker.kind!r}: the OpenFOAM flume makes regular waves only "
+            '("piston" or "flexible_piston")'
+        )
     if settings.wave_theory not in WAVE_THEORIES:
         raise ExportError(
             f"wave theory {settings.wave_theory!r}: one of {', '.join(WAVE_THEORIES)}"

@@ -270,7 +270,8 @@ def test_export_command_writes_the_case(tmp_path):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (("openfoam", "cases/dam_break.toml", "--out", "X"), "needs a regular-wave wavemaker"),
+        (("openfoam", "cases/dam_break.toml", "--out", "X"), "makes regular waves only"),
+        (("openfoam", "cases/lnec_seawall_irregular.toml", "--out", "X"), "regular waves only"),
         (("openfoam", str(CONFIG1), "--out", "X", "--dx", "-1"), "--dx must be positive"),
         (("openfoam", str(CONFIG1), "--out", "X", "--set", "numerics.cfl=7"), "numerics.cfl"),
         (("openfoam-results", "nowhere", "--out", "X"), "not a case folder written by"),
